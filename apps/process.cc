@@ -44,6 +44,15 @@ DEFINE_int32(correct_overexposure,
              -1,
              "Over-exposure spread correction: 1 on, 0 off, -1 the "
              "configuration's default.");
+DEFINE_int32(correct_topography,
+             -1,
+             "Limb topography correction with the LOLA shape model "
+             "(datasets/moon): 1 on, 0 off, -1 the configuration's default "
+             "(on for default, off for paper).");
+DEFINE_int32(correct_limb_profile,
+             -1,
+             "Limb-profile (bright rim) correction of the windows' points: 1 "
+             "on, 0 off, -1 the configuration's default (on for default).");
 DEFINE_bool(evaluate,
             false,
             "After processing, compare with the truth in frames.csv and write "
@@ -66,6 +75,8 @@ int ProcessMain() {
   options.pipeline = FLAGS_pipeline;
   options.limb_points = FLAGS_limb_points;
   options.correct_overexposure = FLAGS_correct_overexposure;
+  options.correct_topography = FLAGS_correct_topography;
+  options.correct_limb_profile = FLAGS_correct_limb_profile;
   options.frames = ParseFrameList(FLAGS_frames);
   options.overlay_frames = ParseFrameList(FLAGS_overlay);
   if (!FLAGS_out.empty()) options.out_dir = FLAGS_out;

@@ -3,11 +3,12 @@
 # overlay pictures. It sits above the modules it chains (ip, opnav, str, io)
 # and reads the scenario (sim) for the camera and the calibration.
 limbnav_add_library(NAME pipeline
-  SRCS overexposure_correction.cc limb_chain.cc measurements_io.cc process.cc evaluate.cc
+  SRCS overexposure_correction.cc limb_topography.cc limb_profile.cc limb_chain.cc measurements_io.cc process.cc evaluate.cc
        overlay.cc
-  DEPS ip opnav str io camera sim astro util opencv_core opencv_imgproc
+  DEPS ip opnav str io camera render sim astro util opencv_core opencv_imgproc
        opencv_imgcodecs Eigen3::Eigen)
 limbnav_add_test(NAME pipeline_test
   SRCS pipeline_test_util.cc overexposure_correction_test.cc process_test.cc
+       limb_topography_test.cc
        evaluate_test.cc
   DEPS pipeline)

@@ -4,8 +4,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <sstream>
 
+#include "limbnav/camera/limb.h"
 #include "limbnav/io/csv.h"
 #include "limbnav/opnav/horizon_covariance_model.h"
 #include "limbnav/opnav/locate.h"
@@ -36,6 +38,7 @@ EvaluationStats Accumulate(const std::vector<const FrameEvaluation*>& frames) {
   EvaluationStats st;
   st.frames = static_cast<int>(frames.size());
   std::vector<double> radius, seg_radius, offset, offset_rms, sigma_px, nees;
+  std::vector<double> est_radius, est_center[2];
   std::vector<double> center[2], err[3], sig[3], z[3], hikes[3], base[3];
   for (const FrameEvaluation* f : frames) {
     if (!f->ok) continue;
@@ -47,6 +50,10 @@ EvaluationStats Accumulate(const std::vector<const FrameEvaluation*>& frames) {
     sigma_px.push_back(f->sigma_px_est);
     nees.push_back(f->nees);
     for (int a = 0; a < 2; ++a) center[a].push_back(f->center_error_px[a]);
+    est_radius.push_back(f->estimate_radius_error_px);
+    for (int a = 0; a < 2; ++a) {
+      est_center[a].push_back(f->estimate_center_error_px[a]);
+    }
     for (int a = 0; a < 3; ++a) {
       err[a].push_back(f->position_error_km[a]);
       sig[a].push_back(f->sigma_km[a]);
@@ -62,6 +69,10 @@ EvaluationStats Accumulate(const std::vector<const FrameEvaluation*>& frames) {
   st.sigma_px_est = ComputeStats(sigma_px);
   st.nees = ComputeStats(nees);
   for (int a = 0; a < 2; ++a) st.center_error_px[a] = ComputeStats(center[a]);
+  st.estimate_radius_error_px = ComputeStats(est_radius);
+  for (int a = 0; a < 2; ++a) {
+    st.estimate_center_error_px[a] = ComputeStats(est_center[a]);
+  }
   for (int a = 0; a < 3; ++a) {
     st.position_error_km[a] = ComputeStats(err[a]);
     st.sigma_km[a] = ComputeStats(sig[a]);
@@ -155,6 +166,17 @@ std::vector<FrameEvaluation> EvaluateMeasurements(
     e.center_error_px = Eigen::Vector2d(m.center_u_px - f.truth.center_u_px,
                                         m.center_v_px - f.truth.center_v_px);
     e.position_error_km = m.moon_in_cam_km - f.truth.moon_in_cam_km;
+    {
+      // The same limb circle as the truth's, from the estimate.
+      const std::optional<PixelCircle> c =
+          TrueLimbCircle(true_camera, m.moon_in_cam_km, moon_radius_km);
+      if (c) {
+        e.estimate_radius_error_px = c->radius_px - f.truth.radius_px;
+        e.estimate_center_error_px =
+            c->center_px -
+            Eigen::Vector2d(f.truth.center_u_px, f.truth.center_v_px);
+      }
+    }
     e.baseline_error_km = m.baseline_km - f.truth.moon_in_cam_km;
     e.sigma_px_est = m.sigma_px_est;
     const double sigma = std::isfinite(m.sigma_px_est) && m.sigma_px_est > 0.0
@@ -193,7 +215,8 @@ std::vector<FrameEvaluation> EvaluateMeasurements(
       g.range_km = e.range_km;
       g.radius_km = moon_radius_km;
       g.half_arc_rad = std::min(m.arc_half_deg * kDeg, 3.14159265358979323846);
-      g.n_points = m.n_points;
+      // The bound for as many independent points as the estimator counts.
+      g.n_points = m.n_independent > 0 ? m.n_independent : m.n_points;
       g.sigma_px = sigma;
       g.focal_px = true_camera.fx_px;
       try {
@@ -240,6 +263,9 @@ void WriteFrameEvaluationCsv(const fs::path& path,
                "seg_radius_error_px",
                "center_error_u_px",
                "center_error_v_px",
+               "estimate_radius_error_px",
+               "estimate_center_error_u_px",
+               "estimate_center_error_v_px",
                "limb_offset_px",
                "limb_offset_rms_px",
                "error_x_km",
@@ -268,6 +294,9 @@ void WriteFrameEvaluationCsv(const fs::path& path,
                                   FormatNumber(f.seg_radius_error_px, 4),
                                   FormatNumber(f.center_error_px.x(), 4),
                                   FormatNumber(f.center_error_px.y(), 4),
+                                  FormatNumber(f.estimate_radius_error_px, 4),
+                                  FormatNumber(f.estimate_center_error_px.x(), 4),
+                                  FormatNumber(f.estimate_center_error_px.y(), 4),
                                   FormatNumber(f.limb_offset_px, 4),
                                   FormatNumber(f.limb_offset_rms_px, 4)};
     for (int a = 0; a < 3; ++a)
@@ -296,11 +325,20 @@ std::string EvaluationMarkdown(const std::string& title,
     os << "| " << name << " | " << Fmt(s.mean, d) << " | " << Fmt(s.std, d)
        << " | " << Fmt(s.rms, d) << " |\n";
   };
-  row("radius error [px]", a.radius_error_px, 3);
+  row("limb radius error, from the estimate [px]",
+      a.estimate_radius_error_px,
+      3);
+  row("limb centre error u, from the estimate [px]",
+      a.estimate_center_error_px[0],
+      3);
+  row("limb centre error v, from the estimate [px]",
+      a.estimate_center_error_px[1],
+      3);
+  row("fitted circle radius error [px]", a.radius_error_px, 3);
   row("segments radius error [px]", a.seg_radius_error_px, 3);
   row("limb offset of the points [px]", a.limb_offset_px, 3);
-  row("centre error u [px]", a.center_error_px[0], 3);
-  row("centre error v [px]", a.center_error_px[1], 3);
+  row("fitted circle centre error u [px]", a.center_error_px[0], 3);
+  row("fitted circle centre error v [px]", a.center_error_px[1], 3);
   row("sigma_px_est [px]", a.sigma_px_est, 3);
   const char* axes[3] = {"x", "y", "z"};
   for (int k = 0; k < 3; ++k) {
@@ -326,14 +364,16 @@ std::string EvaluationMarkdown(const std::string& title,
         1);
   }
   os << "\nPer " << Fmt(summary.bin_hours, 0) << " h bin:\n\n"
-     << "| bin [h] | ok | radius error [px] | limb offset [px] | error z "
+     << "| bin [h] | ok | limb radius error, estimate [px] | fitted circle "
+        "radius error [px] | limb offset [px] | error z "
         "mean ± std [km] | reported sigma z [km] | Hikes sigma z [km] | "
-        "error x, y std [km] |\n|---|---|---|---|---|---|---|---|\n";
+        "error x, y std [km] |\n|---|---|---|---|---|---|---|---|---|\n";
   for (std::size_t b = 0; b < summary.bins.size(); ++b) {
     const EvaluationStats& s = summary.bins[b];
     os << "| " << Fmt(b * summary.bin_hours, 0) << "-"
        << Fmt((b + 1) * summary.bin_hours, 0) << " | " << s.ok << "/"
-       << s.frames << " | " << MeanStd(s.radius_error_px, 3) << " | "
+       << s.frames << " | " << MeanStd(s.estimate_radius_error_px, 3)
+       << " | " << MeanStd(s.radius_error_px, 3) << " | "
        << MeanStd(s.limb_offset_px, 3) << " | "
        << MeanStd(s.position_error_km[2], 1) << " | "
        << Fmt(s.sigma_km[2].rms, 1) << " | " << Fmt(s.hikes_sigma_km[2].rms, 1)
@@ -346,11 +386,13 @@ std::string EvaluationMarkdown(const std::string& title,
 std::string ComparisonMarkdownTable(
     const std::vector<std::pair<std::string, EvaluationSummary>>& results) {
   std::ostringstream os;
-  os << "| result | ok | radius error [px] | limb offset [px] | centre "
-        "error std u, v [px] | position error mean x, y, z [km] | position "
+  os << "| result | ok | limb radius error, estimate [px] | limb centre "
+        "error std u, v, estimate [px] | fitted circle radius error [px] | "
+        "fitted circle centre error std u, v [px] | limb offset [px] | "
+        "position error mean x, y, z [km] | position "
         "error std x, y, z [km] | reported sigma x, y, z [km] | Hikes sigma "
         "x, y, z [km] | sigma_px_est [px] | NEES mean |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& [name, summary] : results) {
     const EvaluationStats& a = summary.all;
     auto three = [&](const ScalarStats* s, bool use_rms, bool use_std) {
@@ -362,9 +404,13 @@ std::string ComparisonMarkdownTable(
       return t;
     };
     os << "| " << name << " | " << a.ok << "/" << a.frames << " | "
-       << MeanStd(a.radius_error_px, 3) << " | " << MeanStd(a.limb_offset_px, 3)
-       << " | " << Fmt(a.center_error_px[0].std, 3) << ", "
+       << MeanStd(a.estimate_radius_error_px, 3) << " | "
+       << Fmt(a.estimate_center_error_px[0].std, 3) << ", "
+       << Fmt(a.estimate_center_error_px[1].std, 3) << " | "
+       << MeanStd(a.radius_error_px, 3) << " | "
+       << Fmt(a.center_error_px[0].std, 3) << ", "
        << Fmt(a.center_error_px[1].std, 3) << " | "
+       << MeanStd(a.limb_offset_px, 3) << " | "
        << three(a.position_error_km, false, false) << " | "
        << three(a.position_error_km, false, true) << " | "
        << three(a.sigma_km, true, false) << " | "

@@ -13,6 +13,13 @@
 //                     true direction m minus the angular radius asin(R/rho),
 //                     times the local pixel scale across the limb;
 //   centre error      per image axis [px];
+//   limb circle of the estimate  TrueLimbCircle (camera/limb.h) of the
+//                     estimated moon_in_cam with the true camera minus
+//                     frames.csv's circle (the same function of the truth):
+//                     radius and centre errors of the limb the estimate
+//                     implies, free of the partial-arc/ellipticity mismatch
+//                     of the fitted circle (it is the position error seen
+//                     in pixels);
 //   position error    e = moon_in_cam - truth per camera axis [km], its
 //                     reported sigma sqrt(P_ii) at sigma_px = 1 and
 //                     z = e / (sigma sqrt(P_ii)) with sigma = sigma_px_est
@@ -48,6 +55,9 @@ struct FrameEvaluation {
   double radius_error_px = NAN;
   double seg_radius_error_px = NAN;  // segments circle
   Eigen::Vector2d center_error_px = Eigen::Vector2d::Constant(NAN);
+  // The limb circle implied by the estimate minus the truth's.
+  double estimate_radius_error_px = NAN;
+  Eigen::Vector2d estimate_center_error_px = Eigen::Vector2d::Constant(NAN);
   double limb_offset_px = NAN;      // mean over the frame's points
   double limb_offset_rms_px = NAN;  // rms over the frame's points
   Eigen::Vector3d position_error_km = Eigen::Vector3d::Constant(NAN);
@@ -73,6 +83,7 @@ struct EvaluationStats {
   ScalarStats radius_error_px, seg_radius_error_px, limb_offset_px,
       limb_offset_rms_px, sigma_px_est, nees;
   ScalarStats center_error_px[2];
+  ScalarStats estimate_radius_error_px, estimate_center_error_px[2];
   ScalarStats position_error_km[3], sigma_km[3], z[3], hikes_sigma_km[3],
       baseline_error_km[3];
 };

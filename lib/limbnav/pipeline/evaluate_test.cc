@@ -151,10 +151,14 @@ TEST_F(RenderedSample, AllPipelinesGiveFiniteEstimates) {
                         std::abs(a.position_error_km[2].std),
                     0.0);
   };
-  // Nominal images: within 0.5 % of the range (topography and the limb's
-  // brightness profile dominate, docs/process.md).
-  EXPECT_LT(range_error("nominal-default"), 300.0);
+  // Nominal images: the paper chain within 0.5 % of the range (topography
+  // and the limb's brightness profile dominate, docs/process.md); the
+  // default chain models both: within 0.2 %, and its limb (from the
+  // estimate) within 0.15 px of the true one.
   EXPECT_LT(range_error("nominal-paper"), 300.0);
+  EXPECT_LT(range_error("nominal-default"), 120.0);
+  EXPECT_LT(std::abs(results["nominal-default"].all.estimate_radius_error_px.mean),
+            0.15);
   // Over-exposed, uncorrected: the segment limb is 10-40 px outside the
   // true limb, the range several thousand km short.
   EXPECT_GT(results["overexposed-paper"].all.limb_offset_px.mean, 10.0);
@@ -164,6 +168,52 @@ TEST_F(RenderedSample, AllPipelinesGiveFiniteEstimates) {
             0.5);
   EXPECT_LT(range_error("overexposed-default"),
             0.1 * range_error("overexposed-paper"));
+}
+
+// The limb-profile correction on a smooth lunar-Lambert sphere (no
+// topography, so the true limb is the sphere's): the windows' points move
+// from about +0.09 px outside the limb onto it.
+class RenderedSphere : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(fs::temp_directory_path() /
+                        ("limbnav_pipeline_sphere_" + std::to_string(::getpid())));
+    Scenario scenario = DefaultScenario();
+    scenario.imaging.moon.shape = MoonShapeModel::kSphere;
+    SimulateOptions options;
+    options.out_dir = *dir_;
+    options.quiet = true;
+    options.frames = {0, 430, 864};
+    options.threads = 2;
+    RunSimulate(scenario, options);
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+  }
+  static EvaluationStats Run(int profile) {
+    ProcessOptions o;
+    o.dataset_dir = *dir_;
+    o.set = "nominal";
+    o.config = "default";
+    o.correct_topography = 0;
+    o.correct_limb_profile = profile;
+    o.out_dir = *dir_ / "results" / ("profile" + std::to_string(profile));
+    const ProcessSummary s = RunProcess(o);
+    EXPECT_EQ(s.ok, 3);
+    return EvaluateResultsDir(*dir_, s.out_dir).all;
+  }
+  static fs::path* dir_;
+};
+fs::path* RenderedSphere::dir_ = nullptr;
+
+TEST_F(RenderedSphere, ProfileCorrectionPutsThePointsOnTheLimb) {
+  const EvaluationStats off = Run(0);
+  const EvaluationStats on = Run(1);
+  EXPECT_GT(off.limb_offset_px.mean, 0.05);
+  EXPECT_LT(std::abs(on.limb_offset_px.mean), 0.02);
+  EXPECT_LT(std::abs(on.position_error_km[2].mean),
+            0.3 * std::abs(off.position_error_km[2].mean));
 }
 
 }  // namespace

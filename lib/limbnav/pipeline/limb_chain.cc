@@ -6,10 +6,12 @@
 #include <cmath>
 #include <sstream>
 
+#include "limbnav/astro/time.h"
 #include "limbnav/ip/segments_cycle.h"
 #include "limbnav/ip/windows_cycle.h"
 #include "limbnav/opnav/circle_baseline.h"
 #include "limbnav/opnav/limb_rays.h"
+#include "limbnav/render/moon_orientation.h"
 #include "limbnav/util/error.h"
 
 namespace limbnav {
@@ -50,11 +52,16 @@ Eigen::Matrix3d CircleCovarianceUnitNoise(
 
 void LimbChainOptions::Check() const {
   limb.Check();
+  limb_profile.Check();
+  topography.Check();
   str_segments.Check();
   str_windows.Check();
   estimator.Check();
   LIMBNAV_REQUIRE(std::isfinite(moon_radius_km) && moon_radius_km > 0.0,
                   "limb chain: moon_radius_km must be > 0");
+  LIMBNAV_REQUIRE(
+      std::isfinite(error_correlation_px) && error_correlation_px >= 0.0,
+      "limb chain: error_correlation_px must be >= 0");
   LIMBNAV_REQUIRE(std::isfinite(realpha_deg) && realpha_deg >= 0.0,
                   "limb chain: realpha_deg must be >= 0");
   LIMBNAV_REQUIRE(str_windows.size == limb.windows.window_size_px,
@@ -85,10 +92,35 @@ LimbChainOptions MakeLimbChainOptions(const std::string& config,
     options.limb = LimbExtractionOptions::DefaultOptions();
     options.estimator.solver = HorizonSolver::kBiasCompensatedLeastSquares;
     options.correct_overexposure = pipeline == "overexposed";
+    options.terrain = NavigationShapeModel();
+    options.correct_limb_profile = pipeline == "nominal";
+    options.error_correlation_px = options.limb.windows.window_size_px;
   }
   options.str_windows.size = options.limb.windows.window_size_px;
   options.str_windows.max_windows = options.limb.windows.max_windows;
   return options;
+}
+
+std::shared_ptr<const LunarDem> NavigationShapeModel() {
+  // Loaded once (thread-safe static initialisation); a failed load throws
+  // and is retried by the next call.
+  static const std::shared_ptr<const LunarDem> model =
+      std::make_shared<const LunarDem>(
+          LunarDem::LoadLdem4(LunarDem::DefaultMoonDir()));
+  return model;
+}
+
+LimbFrameGeometry LimbFrameGeometryOf(const FrameRecord& frame) {
+  LimbFrameGeometry g;
+  g.moon_fixed_from_cam = MoonFixedFromCam(frame);
+  return g;
+}
+
+Eigen::Matrix3d MoonFixedFromCam(const FrameRecord& frame) {
+  const double tdb_s = UtcIsoToTdbSeconds(frame.epoch_utc);
+  const Eigen::Matrix3d cam_from_j2000 =
+      (frame.cam_from_body * frame.body_from_j2000).toRotationMatrix();
+  return MoonBodyFromJ2000(tdb_s) * cam_from_j2000.transpose();
 }
 
 std::vector<Eigen::Matrix3d> LimbRayCovariances(
@@ -119,42 +151,126 @@ std::vector<Eigen::Matrix3d> LimbRayCovariances(
 void EstimateFromLimbPoints(const std::vector<Eigen::Vector2d>& points_px,
                             const CameraModel& camera,
                             const LimbChainOptions& options,
-                            LimbFrameResult* result) {
+                            LimbFrameResult* result,
+                            const LimbFrameGeometry& geometry) {
   const Clock::time_point start = Clock::now();
   LimbFrameResult& r = *result;
   r.has_position = false;
   r.has_baseline = false;
+  r.has_circle = false;
+  r.topography_corrected = false;
+  r.topography_excess_px = NAN;
   r.points_px = points_px;
+  auto fail = [&](const std::string& status, const std::string& reason) {
+    r.status = status;
+    r.reason = reason;
+    r.timing.estimate_us += MicrosecondsSince(start);
+  };
   for (std::size_t i = 0; i < points_px.size(); ++i) {
     if (!points_px[i].allFinite()) {
-      r.status = "bad_input";
       std::ostringstream os;
       os << "limb point " << i << " is not finite";
-      r.reason = os.str();
-      r.timing.estimate_us += MicrosecondsSince(start);
+      fail("bad_input", os.str());
       return;
     }
   }
-  // Circle of the points in distorted pixels (the reported circle, the
-  // across-limb directions and the arc).
   const CircleFitMethod method = options.use_windows
                                      ? options.limb.windows.fit.method
                                      : options.limb.segments.fit.method;
-  const CircleFit fit = FitCircle(points_px, method);
-  if (fit.status != LimbStatus::kOk) {
-    r.status = std::string(LimbStatusName(fit.status));
-    r.reason = "circle fit of the limb points failed";
-    r.timing.estimate_us += MicrosecondsSince(start);
+
+  // Rays of the measured points.
+  std::vector<Eigen::Vector3d> rays;
+  std::vector<Eigen::Vector2d> used;
+  rays.reserve(points_px.size());
+  used.reserve(points_px.size());
+  for (const Eigen::Vector2d& p : points_px) {
+    const std::optional<Eigen::Vector3d> ray = camera.PixelToRay(p);
+    if (!ray) continue;
+    rays.push_back(*ray);
+    used.push_back(p);
+  }
+  const HorizonBody body = HorizonBody::Sphere(options.moon_radius_km);
+  ChristianRobinsonOptions first = options.estimator;
+  const bool compensate =
+      first.solver == HorizonSolver::kBiasCompensatedLeastSquares;
+  if (compensate) first.solver = HorizonSolver::kTotalLeastSquares;
+
+  // Circle of the points in distorted pixels (the reported circle, the
+  // across-limb directions and the arc) and the unit-noise ray covariances
+  // (noise across the limb only: a shift along the limb keeps a point on
+  // it).
+  CircleFit fit;
+  std::vector<Eigen::Matrix3d> unit_cov;
+  auto fit_points = [&]() {
+    fit = FitCircle(used, method);
+    if (fit.status != LimbStatus::kOk) return false;
+    unit_cov = LimbRayCovariances(camera, used, fit.circle.center_px, 1.0, 0.0);
+    return true;
+  };
+  if (!fit_points()) {
+    fail(std::string(LimbStatusName(fit.status)),
+         "circle fit of the limb points failed");
     return;
   }
+  HorizonEstimate estimate =
+      EstimateChristianRobinson(rays, body, first, unit_cov);
+  if (!estimate.ok()) {
+    fail(HorizonStatusName(estimate.status), "Christian-Robinson failed");
+    return;
+  }
+
+  // Topography: move the rays onto the sphere's limb and estimate again.
+  if (options.terrain != nullptr &&
+      geometry.moon_fixed_from_cam.allFinite()) {
+    LimbTerrainFrame terrain;
+    terrain.dem = options.terrain.get();
+    terrain.moon_fixed_from_cam = geometry.moon_fixed_from_cam;
+    LimbTopographyStats stats;
+    std::vector<Eigen::Vector3d> moved =
+        RemoveLimbTopography(rays,
+                             estimate.moon_in_cam_km,
+                             options.moon_radius_km,
+                             terrain,
+                             options.topography,
+                             camera.fx_px,
+                             &stats);
+    if (stats.applied) {
+      std::vector<Eigen::Vector3d> moved_rays;
+      std::vector<Eigen::Vector2d> moved_px;
+      moved_rays.reserve(moved.size());
+      moved_px.reserve(moved.size());
+      for (const Eigen::Vector3d& s : moved) {
+        const std::optional<Eigen::Vector2d> q = camera.Project(s);
+        if (!q) continue;
+        moved_rays.push_back(s);
+        moved_px.push_back(*q);
+      }
+      rays = std::move(moved_rays);
+      used = std::move(moved_px);
+      if (!fit_points()) {
+        fail(std::string(LimbStatusName(fit.status)),
+             "circle fit of the topography-corrected points failed");
+        return;
+      }
+      estimate = EstimateChristianRobinson(rays, body, first, unit_cov);
+      if (!estimate.ok()) {
+        fail(HorizonStatusName(estimate.status),
+             "Christian-Robinson failed on the topography-corrected points");
+        return;
+      }
+      r.topography_corrected = true;
+      r.topography_excess_px = stats.mean_excess_px;
+    }
+  }
+
   r.has_circle = true;
   r.circle = fit.circle;
   r.fit_rms_px = fit.rms_px;
   {
     Eigen::Vector2d mean_dir = Eigen::Vector2d::Zero();
     std::vector<double> theta;
-    theta.reserve(points_px.size());
-    for (const Eigen::Vector2d& p : points_px) {
+    theta.reserve(used.size());
+    for (const Eigen::Vector2d& p : used) {
       theta.push_back(PositionAngle(p, fit.circle.center_px));
       mean_dir +=
           Eigen::Vector2d(std::sin(theta.back()), std::cos(theta.back()));
@@ -168,43 +284,40 @@ void EstimateFromLimbPoints(const std::vector<Eigen::Vector2d>& points_px,
     r.arc_half_rad = 0.5 * (hi - lo);
     r.arc_mid_rad = std::fmod(mid + 0.5 * (hi + lo) + 2.0 * kPi, 2.0 * kPi);
   }
-
-  // Rays and unit-noise covariances (noise across the limb only: a shift
-  // along the limb keeps a point on it).
-  std::vector<Eigen::Vector3d> rays;
-  std::vector<Eigen::Vector2d> used;
-  rays.reserve(points_px.size());
-  used.reserve(points_px.size());
-  for (const Eigen::Vector2d& p : points_px) {
-    const std::optional<Eigen::Vector3d> ray = camera.PixelToRay(p);
-    if (!ray) continue;
-    rays.push_back(*ray);
-    used.push_back(p);
-  }
   r.n_points = static_cast<int>(rays.size());
-  const std::vector<Eigen::Matrix3d> unit_cov =
-      LimbRayCovariances(camera, used, fit.circle.center_px, 1.0, 0.0);
-  const HorizonBody body = HorizonBody::Sphere(options.moon_radius_km);
-
-  ChristianRobinsonOptions first = options.estimator;
-  const bool compensate =
-      first.solver == HorizonSolver::kBiasCompensatedLeastSquares;
-  if (compensate) first.solver = HorizonSolver::kTotalLeastSquares;
-  const HorizonEstimate estimate =
-      EstimateChristianRobinson(rays, body, first, unit_cov);
-  if (!estimate.ok()) {
-    r.status = HorizonStatusName(estimate.status);
-    r.reason = "Christian-Robinson failed";
-    r.timing.estimate_us += MicrosecondsSince(start);
-    return;
+  r.n_independent = r.n_points;
+  if (options.error_correlation_px > 0.0 && !used.empty()) {
+    // Arc length of each point from the arc's start, then greedy clusters.
+    std::vector<double> s;
+    s.reserve(used.size());
+    for (const Eigen::Vector2d& p : used) {
+      s.push_back(fit.circle.radius_px *
+                  WrapPi(PositionAngle(p, fit.circle.center_px) -
+                         r.arc_mid_rad));
+    }
+    std::sort(s.begin(), s.end());
+    int clusters = 1;
+    double start_s = s.front();
+    for (double v : s) {
+      if (v - start_s > options.error_correlation_px) {
+        ++clusters;
+        start_s = v;
+      }
+    }
+    r.n_independent = clusters;
   }
+  const double correlation_scale =
+      r.n_independent > 0
+          ? std::max(1.0, double(r.n_points) / double(r.n_independent))
+          : 1.0;
+
   const int n = estimate.n_points;
   r.residual_rms_px = estimate.normalized_residual_rms;
   r.sigma_px_est =
       n > 3 ? estimate.normalized_residual_rms * std::sqrt(double(n) / (n - 3))
             : NAN;
   r.moon_in_cam_km = estimate.moon_in_cam_km;
-  r.cov_km2 = estimate.cov_moon_in_cam_km2;
+  r.cov_km2 = correlation_scale * estimate.cov_moon_in_cam_km2;
   r.status = "ok";
   r.reason.clear();
   if (compensate) {
@@ -216,7 +329,7 @@ void EstimateFromLimbPoints(const std::vector<Eigen::Vector2d>& points_px,
           EstimateChristianRobinson(rays, body, options.estimator, cov);
       if (bc.ok()) {
         r.moon_in_cam_km = bc.moon_in_cam_km;
-        r.cov_km2 = bc.cov_moon_in_cam_km2 / (sigma * sigma);
+        r.cov_km2 = correlation_scale * bc.cov_moon_in_cam_km2 / (sigma * sigma);
       } else {
         r.reason = std::string("bias compensation failed (") +
                    HorizonStatusName(bc.status) + "): total least squares";
@@ -389,10 +502,29 @@ LimbFrameResult ProcessLimbFrame(const LimbFrameInput& input,
       return finish(std::string(LimbStatusName(win.status)), os.str());
     }
     points = win.limb_points_px;
+    r.raw_points_px = points;
+    if (options.correct_limb_profile) {
+      const Clock::time_point t_prof = Clock::now();
+      const CircleFit circle = FitCircle(points, CircleFitMethod::kHyper);
+      if (circle.status == LimbStatus::kOk) {
+        const LimbProfileCorrection profile =
+            CorrectLimbProfile(read,
+                               circle.circle,
+                               input.sun_in_cam,
+                               camera,
+                               options.limb.windows.zernike,
+                               options.limb.windows.correct_edge_curvature,
+                               options.limb_profile,
+                               &points);
+        r.profile_corrected = profile.n_corrected;
+        r.profile_mean_delta_px = profile.mean_delta_px;
+      }
+      r.timing.correction_us += MicrosecondsSince(t_prof);
+    }
   } else {
     points = seg.limb_points_px;
+    r.raw_points_px = points;
   }
-  r.raw_points_px = points;
 
   // 4b. Over-exposure spread.
   if (!options.use_windows && options.correct_overexposure) {
@@ -438,7 +570,9 @@ LimbFrameResult ProcessLimbFrame(const LimbFrameInput& input,
   }
 
   // 5-6. Position.
-  EstimateFromLimbPoints(points, camera, options, &r);
+  LimbFrameGeometry geometry;
+  geometry.moon_fixed_from_cam = input.moon_fixed_from_cam;
+  EstimateFromLimbPoints(points, camera, options, &r, geometry);
   r.timing.total_us = MicrosecondsSince(start);
   return r;
 }

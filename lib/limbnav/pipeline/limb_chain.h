@@ -31,14 +31,18 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <string>
 #include <vector>
 
 #include "limbnav/camera/camera_model.h"
 #include "limbnav/camera/limb.h"
+#include "limbnav/io/frames_csv.h"
 #include "limbnav/ip/limb_options.h"
 #include "limbnav/opnav/christian_robinson.h"
+#include "limbnav/pipeline/limb_profile.h"
+#include "limbnav/pipeline/limb_topography.h"
 #include "limbnav/pipeline/overexposure_correction.h"
 #include "limbnav/str/segments.h"
 #include "limbnav/str/str_types.h"
@@ -58,6 +62,14 @@ struct LimbChainOptions {
   // Re-run the segments cycle when alpha_sun at the coarse line of sight
   // differs from the boresight one by more than this [deg].
   double realpha_deg = 0.5;
+  // Correlation length of the points' errors along the limb [px]. Points
+  // within it share their model errors (the same window's terrain and
+  // photometry, overlapping Zernike masks, a smooth over-exposure spread),
+  // so the covariance counts one independent point per cluster of points
+  // spanning at most this arc: it is scaled by n_points / n_independent
+  // (n_independent clusters, greedy along the position angle). 0: every
+  // point independent (the study's assumption).
+  double error_correlation_px = 0.0;
   // Christian-Robinson solver and minimum number of points.
   ChristianRobinsonOptions estimator;
   // The Moon as a sphere [km].
@@ -66,6 +78,16 @@ struct LimbChainOptions {
   // pipeline).
   bool correct_overexposure = false;
   OverexposureCalibration overexposure;
+  // Limb-profile (bright rim) correction of the windows' points
+  // (pipeline/limb_profile.h), nominal pipeline only.
+  bool correct_limb_profile = false;
+  LimbProfileOptions limb_profile;
+  // Limb topography correction (pipeline/limb_topography.h) with this
+  // shape model of the Moon; applied to frames whose Moon orientation is
+  // known (LimbFrameInput::moon_fixed_from_cam). Null: no correction.
+  // MakeLimbChainOptions("default", ...) sets NavigationShapeModel().
+  std::shared_ptr<const LunarDem> terrain;
+  LimbTopographyOptions topography;
 
   // Throws limbnav::Error naming the first bad field.
   void Check() const;
@@ -75,12 +97,24 @@ struct LimbChainOptions {
 // "nominal" (windows) or "overexposed" (segments only). Paper: the study's
 // chain (LimbExtractionOptions::PaperOptions, total least squares, no
 // over-exposure correction). Default: LimbExtractionOptions::DefaultOptions,
-// the bias-compensated solver, and the over-exposure correction on the
+// the bias-compensated solver, the limb-profile correction of the windows'
+// points, the limb topography correction with
+// NavigationShapeModel(), and the over-exposure correction on the
 // segments-only pipeline (docs/process.md gives the measurements behind
 // each choice). The STR, sensor and calibration fields are left at their
 // defaults: the dataset driver fills them from the scenario.
 LimbChainOptions MakeLimbChainOptions(const std::string& config,
                                       const std::string& pipeline);
+
+// The chain's shape model of the Moon: LDEM_4 from LunarDem::DefaultMoonDir()
+// ($LIMBNAV_DATASETS/moon), loaded once per process and shared. Throws
+// limbnav::Error naming the path when it is missing or unreadable.
+std::shared_ptr<const LunarDem> NavigationShapeModel();
+
+// Moon-fixed from camera at a frame: MoonBodyFromJ2000 (IAU orientation,
+// render/moon_orientation.h) at the frame's epoch_utc, times the transpose
+// of cam_from_body * body_from_j2000 (the frame's attitude knowledge).
+Eigen::Matrix3d MoonFixedFromCam(const FrameRecord& frame);
 
 // What the chain gets for one frame. Exactly one of `image` and `segments`
 // is set; `windows` (a recorded readout) is used instead of reading the
@@ -93,6 +127,9 @@ struct LimbFrameInput {
   const std::vector<Window>* windows = nullptr;  // recorded STR windows
   double exposure_s = 0.0;                       // for the spread model
   double sun_distance_km = 0.0;                  // Sun-Moon, ephemeris [km]
+  // Moon-fixed from camera (IAU orientation at the epoch and the attitude
+  // knowledge), for the topography correction; NaN when unknown.
+  Eigen::Matrix3d moon_fixed_from_cam = Eigen::Matrix3d::Constant(NAN);
 };
 
 // Where each stage's time went [us] (steady clock, this thread).
@@ -121,6 +158,7 @@ struct LimbFrameResult {
   int n_windows = 0;
   int n_refined = 0;
   int n_points = 0;  // rays used by Christian-Robinson
+  int n_independent = 0;  // clusters of error_correlation_px (= n_points at 0)
 
   double alpha_sun_rad = 0.0;
   ScanDirection scan = ScanDirection::kTopToBottom;
@@ -144,6 +182,10 @@ struct LimbFrameResult {
   std::vector<Eigen::Vector2d> points_px;
   std::vector<Eigen::Vector2d> raw_points_px;
 
+  // Limb-profile correction (nominal pipeline): points moved, mean shift.
+  int profile_corrected = 0;
+  double profile_mean_delta_px = NAN;
+
   // Over-exposure correction.
   bool corrected = false;
   double correction_mean_shift_px = 0.0;
@@ -155,6 +197,10 @@ struct LimbFrameResult {
   Eigen::Matrix3d cov_km2 = Eigen::Matrix3d::Constant(NAN);  // sigma_px = 1
   double sigma_px_est = NAN;     // rms distance across the limb [px]
   double residual_rms_px = NAN;  // same, without the dof correction
+  // Topography correction: applied, and the mean terrain silhouette excess
+  // over the sphere along the points [px] (NaN when not applied).
+  bool topography_corrected = false;
+  double topography_excess_px = NAN;
 
   // Baseline (circle in undistorted pixels -> range and direction).
   bool has_baseline = false;
@@ -174,11 +220,25 @@ LimbFrameResult ProcessLimbFrame(const LimbFrameInput& input,
 // in distorted pixels, e.g. a limb_points file re-undistorted with another
 // camera. Fills the estimate fields, n_points, sigma_px_est and the arc of
 // `result`; sets status "ok", "bad_input" (non-finite point) or the
-// estimator's status.
+// estimator's status. With options.terrain and a finite
+// geometry.moon_fixed_from_cam, the rays of a first (total least squares) estimate
+// are moved onto the sphere's limb (pipeline/limb_topography.h) and the
+// estimate is redone from them; the reported circle and the baseline are
+// then those of the corrected points (reprojected to distorted pixels),
+// while points_px keeps the measured ones.
+struct LimbFrameGeometry {
+  // Moon-fixed from camera (MoonFixedFromCam); NaN: unknown.
+  Eigen::Matrix3d moon_fixed_from_cam = Eigen::Matrix3d::Constant(NAN);
+};
+// What EstimateFromLimbPoints needs of a frame for the topography
+// correction.
+LimbFrameGeometry LimbFrameGeometryOf(const FrameRecord& frame);
+
 void EstimateFromLimbPoints(const std::vector<Eigen::Vector2d>& points_px,
                             const CameraModel& camera,
                             const LimbChainOptions& options,
-                            LimbFrameResult* result);
+                            LimbFrameResult* result,
+                            const LimbFrameGeometry& geometry = {});
 
 // Ray covariances for points whose noise is sigma_across_px across the limb
 // and sigma_along_px along it: R = J (sa^2 n n^T + sl^2 t t^T) J^T, with n

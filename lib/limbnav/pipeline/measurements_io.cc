@@ -40,6 +40,7 @@ LimbMeasurementRow ToMeasurementRow(const LimbFrameResult& r) {
   m.n_windows = r.n_windows;
   m.n_refined = r.n_refined;
   m.n_points = r.n_points;
+  m.n_independent = r.n_independent;
   if (r.has_circle) {
     m.center_u_px = r.circle.center_px.x();
     m.center_v_px = r.circle.center_px.y();
@@ -61,6 +62,8 @@ LimbMeasurementRow ToMeasurementRow(const LimbFrameResult& r) {
   }
   if (r.corrected) m.correction_shift_px = r.correction_mean_shift_px;
   m.correction_iterations = r.correction_iterations;
+  m.profile_shift_px = r.profile_mean_delta_px;
+  m.topography_excess_px = r.topography_excess_px;
   if (r.has_baseline) {
     m.baseline_km = r.baseline_moon_in_cam_km;
     m.baseline_range_km = r.baseline_range_km;
@@ -93,6 +96,7 @@ const std::vector<std::string>& LimbMeasurementColumns() {
     c.push_back("time_us");
     for (const char* extra : {"reason",
                               "n_points",
+                              "n_independent",
                               "sigma_px_est",
                               "alpha_sun_deg",
                               "scan",
@@ -103,6 +107,8 @@ const std::vector<std::string>& LimbMeasurementColumns() {
                               "seg_radius_px",
                               "correction_shift_px",
                               "correction_iterations",
+                              "profile_shift_px",
+                              "topography_excess_px",
                               "baseline_x_km",
                               "baseline_y_km",
                               "baseline_z_km",
@@ -140,6 +146,7 @@ void WriteLimbMeasurementsCsv(const std::filesystem::path& path,
     cells.push_back(Num(m.time_us, 1));
     cells.push_back(CleanReason(m.reason));
     cells.push_back(std::to_string(m.n_points));
+    cells.push_back(std::to_string(m.n_independent));
     cells.push_back(Num(m.sigma_px_est));
     cells.push_back(Num(m.alpha_sun_deg));
     cells.push_back(m.scan);
@@ -150,6 +157,8 @@ void WriteLimbMeasurementsCsv(const std::filesystem::path& path,
     cells.push_back(Num(m.seg_radius_px));
     cells.push_back(Num(m.correction_shift_px));
     cells.push_back(std::to_string(m.correction_iterations));
+    cells.push_back(Num(m.profile_shift_px));
+    cells.push_back(Num(m.topography_excess_px));
     for (int i = 0; i < 3; ++i) cells.push_back(Num(m.baseline_km[i]));
     cells.push_back(Num(m.baseline_range_km));
     cells.push_back(Num(m.time_str_us, 1));
@@ -200,6 +209,7 @@ std::vector<LimbMeasurementRow> ReadLimbMeasurementsCsv(
     m.n_windows = opt_int(row, "n_windows");
     m.n_refined = opt_int(row, "n_refined");
     m.n_points = opt_int(row, "n_points");
+    m.n_independent = opt_int(row, "n_independent");
     m.center_u_px = table.GetDoubleOrNan(row, "center_u_px");
     m.center_v_px = table.GetDoubleOrNan(row, "center_v_px");
     m.radius_px = table.GetDoubleOrNan(row, "radius_px");
@@ -230,6 +240,8 @@ std::vector<LimbMeasurementRow> ReadLimbMeasurementsCsv(
     m.seg_radius_px = opt_double(row, "seg_radius_px");
     m.correction_shift_px = opt_double(row, "correction_shift_px");
     m.correction_iterations = opt_int(row, "correction_iterations");
+    m.profile_shift_px = opt_double(row, "profile_shift_px");
+    m.topography_excess_px = opt_double(row, "topography_excess_px");
     m.baseline_range_km = opt_double(row, "baseline_range_km");
     m.time_us = opt_double(row, "time_us");
     m.time_str_us = opt_double(row, "time_str_us");

@@ -7,11 +7,18 @@
 // and then
 //   reason          why the frame failed (or a warning), no commas
 //   n_points        rays given to Christian-Robinson
+//   n_independent   clusters of correlated points (limb_chain.h
+//                   error_correlation_px); the covariance is scaled by
+//                   n_points / n_independent
 //   sigma_px_est    rms distance of the points from the fitted limb,
 //                   corrected for the 3 estimated parameters [px]
 //   alpha_sun_deg, scan, arc_half_deg, arc_mid_deg (ip/light.h angles)
 //   seg_center_u_px, seg_center_v_px, seg_radius_px  the segments circle
 //   correction_shift_px, correction_iterations       over-exposure model
+//   profile_shift_px      mean limb-profile (bright rim) shift of the
+//                         windows' points (limb_profile.h) [px]
+//   topography_excess_px  mean terrain silhouette excess over the sphere
+//                         along the points (limb_topography.h) [px]
 //   baseline_{x,y,z}_km, baseline_range_km           circle baseline
 //   time_{str,segments,windows,correction,estimate}_us
 // Circles are in distorted pixels; the covariance is for 1 px of noise
@@ -41,7 +48,7 @@ struct LimbMeasurementRow {
   std::string status;
   std::string reason;
   int n_segments = 0, n_edge_points = 0, n_inliers = 0, n_windows = 0,
-      n_refined = 0, n_points = 0;
+      n_refined = 0, n_points = 0, n_independent = 0;
   double center_u_px = NAN, center_v_px = NAN, radius_px = NAN;
   Eigen::Vector3d moon_in_cam_km = Eigen::Vector3d::Constant(NAN);
   Eigen::Matrix3d cov_km2 = Eigen::Matrix3d::Constant(NAN);
@@ -52,6 +59,8 @@ struct LimbMeasurementRow {
   double seg_center_u_px = NAN, seg_center_v_px = NAN, seg_radius_px = NAN;
   double correction_shift_px = NAN;
   int correction_iterations = 0;
+  double profile_shift_px = NAN;      // mean limb-profile shift
+  double topography_excess_px = NAN;  // mean terrain silhouette excess
   Eigen::Vector3d baseline_km = Eigen::Vector3d::Constant(NAN);
   double baseline_range_km = NAN;
   double time_us = NAN, time_str_us = NAN, time_segments_us = NAN,

@@ -182,6 +182,10 @@ void ProcessOptions::Check() const {
       "process: solver must be tls, ols or bcls, got '" << solver << "'");
   LIMBNAV_REQUIRE(correct_overexposure >= -1 && correct_overexposure <= 1,
                   "process: correct_overexposure must be -1, 0 or 1");
+  LIMBNAV_REQUIRE(correct_topography >= -1 && correct_topography <= 1,
+                  "process: correct_topography must be -1, 0 or 1");
+  LIMBNAV_REQUIRE(correct_limb_profile >= -1 && correct_limb_profile <= 1,
+                  "process: correct_limb_profile must be -1, 0 or 1");
   LIMBNAV_REQUIRE(!(!limb_points.empty() && !segments.empty()),
                   "process: give recorded segments or limb points, not both");
   LIMBNAV_REQUIRE(windows.empty() || !segments.empty(),
@@ -216,6 +220,14 @@ LimbChainOptions LimbChainOptionsForDataset(const ProcessOptions& options) {
   }
   if (options.correct_overexposure >= 0) {
     chain.correct_overexposure = options.correct_overexposure == 1;
+  }
+  if (options.correct_limb_profile >= 0) {
+    chain.correct_limb_profile = options.correct_limb_profile == 1;
+  }
+  if (options.correct_topography == 0) {
+    chain.terrain = nullptr;
+  } else if (options.correct_topography == 1 && chain.terrain == nullptr) {
+    chain.terrain = NavigationShapeModel();
   }
   chain.Check();
   return chain;
@@ -348,6 +360,16 @@ ProcessSummary RunProcess(const ProcessOptions& options) {
     LimbFrameInput input;
     input.frame = frame;
     input.sun_in_cam = record.sun_in_cam;
+    if (chain.terrain != nullptr) {
+      try {
+        input.moon_fixed_from_cam = MoonFixedFromCam(record);
+      } catch (const Error& e) {
+        result.status = "bad_input";
+        result.reason = std::string("epoch: ") + e.what();
+        progress.Advance();
+        return;
+      }
+    }
     const auto exposure = ctx.exposure_s.find(frame);
     input.exposure_s =
         exposure != ctx.exposure_s.end() && std::isfinite(exposure->second)
@@ -414,7 +436,11 @@ ProcessSummary RunProcess(const ProcessOptions& options) {
         case Mode::kPoints: {
           const LimbPointsFile points = ReadLimbPointsCsv(
               options.limb_points / (FrameName(frame) + ".csv"));
-          EstimateFromLimbPoints(points.uv_px, ctx.camera, chain, &result);
+          EstimateFromLimbPoints(points.uv_px,
+                                 ctx.camera,
+                                 chain,
+                                 &result,
+                                 {input.moon_fixed_from_cam});
           result.frame = frame;
           result.raw_points_px = result.points_px;
           progress.Advance();

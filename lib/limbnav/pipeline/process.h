@@ -60,6 +60,12 @@ struct ProcessOptions {
   std::string solver;
   // Over-exposure correction: -1 = the config's, 0 = off, 1 = on.
   int correct_overexposure = -1;
+  // Limb topography correction with the shape model (limb_chain.h
+  // NavigationShapeModel): -1 = the config's, 0 = off, 1 = on.
+  int correct_topography = -1;
+  // Limb-profile correction of the windows' points (limb_chain.h): -1 = the
+  // config's, 0 = off, 1 = on.
+  int correct_limb_profile = -1;
   bool write_limb_points = true;    // limb_points/NNNN.csv of the ok frames
   std::vector<int> overlay_frames;  // overlays/NNNN.png (image input only)
   int threads = 1;                  // frames in parallel (0 = all cores)

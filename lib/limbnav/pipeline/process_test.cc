@@ -80,6 +80,10 @@ class SyntheticDataset : public ::testing::Test {
     o.set = "nominal";
     o.config = config;
     o.out_dir = *dir_ / "results" / ("nominal-" + config);
+    // The synthetic Moon is a smooth sphere with its own photometry, not
+    // the lunar-Lambert LOLA Moon the default corrections model.
+    o.correct_topography = 0;
+    o.correct_limb_profile = 0;
     return o;
   }
   static fs::path* dir_;

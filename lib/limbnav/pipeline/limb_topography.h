@@ -1,0 +1,105 @@
+// Limb topography: the lunar silhouette is not the limb of the reference
+// sphere. Seen from a camera, the lit limb in each direction is the terrain
+// point whose line of sight passes farthest from the Moon's centre, i.e. the
+// highest terrain near the grazing line, not the sphere's tangent point. At
+// 45,000-72,000 km one pixel spans 15-25 km, and LOLA's limb profile moves
+// by several km along the arc, so a sphere fit sees +-0.3 px of structure
+// that does not average out (docs/process.md). With a shape model of the
+// Moon (the LOLA map, datasets/moon) the chain predicts that silhouette and
+// moves each measured limb ray onto the reference sphere's limb before
+// Christian-Robinson (the construction below is our own).
+//
+// Geometry, all in the camera frame. m = moon_in_cam (a first estimate),
+// rho = |m|, e = m / rho. A limb ray s and e span a plane through the camera
+// and the Moon's centre; t is the unit vector of that plane orthogonal to e,
+// on the side of s. Terrain points of that plane are
+//   q(psi) = m + r(u) u,  u(psi) = cos(psi) t - sin(psi) e,
+// r(u) the DEM radius in the Moon-fixed direction moon_fixed_from_cam u.
+// Seen from the camera, q is at the angle beta(q) = atan2(q.t, q.e) from e;
+// the silhouette angle is beta_t = max over psi of beta(q(psi)), searched on
+// psi in [beta_0 - Phi, beta_0 + Phi] around the sphere's tangent point
+// psi = beta_0 = asin(R / rho) (a point at angle phi from the tangent point
+// reaches r cos(phi) along the tangent point's normal, so no point beyond
+// Phi = acos(R_min / R_max) + 0.01 rad (the map's lowest and highest radii;
+// the margin covers the lines of sight's fan) can stand out; 0.16 rad for
+// LOLA). The search is coarse (step_rad) then fine
+// (fine_step_rad) about the coarse maximum. The correction rotates s in its
+// plane
+// by beta_0 - beta_t:
+//   s' = cos(gamma + beta_0 - beta_t) e + sin(gamma + beta_0 - beta_t) t,
+//   gamma = angle(s, e),
+// so a ray on the terrain silhouette becomes a ray tangent to the sphere of
+// radius R (the one Christian-Robinson assumes). An error d rho in the
+// first estimate changes beta_0 - beta_t by a relative d rho / rho only
+// (about 1e-3 here), so one correction and one re-estimation suffice.
+//
+// The correction uses a shape model, the Moon's IAU orientation and the
+// attitude knowledge, never the truth. In the simulation the model is the
+// very map the renderer used, so the result is an upper bound on what a
+// real map (LOLA's own errors are metres) would give; terrain finer than
+// the map's 7.6 km posts is absent from both. Cast shadows are ignored: a
+// test that skipped silhouette candidates in the terrain's shadow (a march
+// towards the Sun) changed no estimate of the 40-frame sample of
+// docs/process.md (the lit limb is seen at incidences under about 80 deg).
+#ifndef LIMBNAV_PIPELINE_LIMB_TOPOGRAPHY_H_
+#define LIMBNAV_PIPELINE_LIMB_TOPOGRAPHY_H_
+
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "limbnav/render/dem.h"
+
+namespace limbnav {
+
+struct LimbTopographyOptions {
+  // Coarse step of the search [rad]; the map's posts are 0.0044 rad apart.
+  double step_rad = 0.003;
+  // Fine step about the coarse maximum (+-step_rad) [rad].
+  double fine_step_rad = 0.0005;
+
+  // Throws limbnav::Error naming the field.
+  void Check() const;
+};
+
+// The shape model and the Moon's orientation for one frame.
+struct LimbTerrainFrame {
+  const LunarDem* dem = nullptr;
+  // Moon-fixed (the map's frame, render/moon_orientation.h) from camera.
+  Eigen::Matrix3d moon_fixed_from_cam = Eigen::Matrix3d::Identity();
+};
+
+// beta_t - beta_0 for the direction t_cam (unit, orthogonal to
+// moon_in_cam): the terrain silhouette angle minus the sphere's, [rad];
+// positive when the terrain stands out of the sphere of radius_km.
+double SilhouetteExcessRad(const LimbTerrainFrame& terrain,
+                           const Eigen::Vector3d& moon_in_cam_km,
+                           const Eigen::Vector3d& t_cam,
+                           double radius_km,
+                           const LimbTopographyOptions& options);
+
+struct LimbTopographyStats {
+  // False when the first estimate is unusable (not finite, or within 1% of
+  // the map's highest radius): the rays are then returned unchanged.
+  bool applied = false;
+  // Mean and rms of beta_t - beta_0 over the rays, in pixels at the focal
+  // length given to RemoveLimbTopography (focal_px * angle).
+  double mean_excess_px = 0.0;
+  double rms_excess_px = 0.0;
+};
+
+// Rotates each unit ray (camera frame) by beta_0 - beta_t in its plane
+// (header comment), with the first estimate moon_in_cam_km. Rays along e
+// are left unchanged. focal_px only scales the statistics.
+std::vector<Eigen::Vector3d> RemoveLimbTopography(
+    const std::vector<Eigen::Vector3d>& rays_cam,
+    const Eigen::Vector3d& moon_in_cam_km,
+    double radius_km,
+    const LimbTerrainFrame& terrain,
+    const LimbTopographyOptions& options,
+    double focal_px,
+    LimbTopographyStats* stats);
+
+}  // namespace limbnav
+
+#endif  // LIMBNAV_PIPELINE_LIMB_TOPOGRAPHY_H_
