@@ -38,7 +38,7 @@ EvaluationStats Accumulate(const std::vector<const FrameEvaluation*>& frames) {
   EvaluationStats st;
   st.frames = static_cast<int>(frames.size());
   std::vector<double> radius, seg_radius, offset, offset_rms, sigma_px, nees;
-  std::vector<double> est_radius, est_center[2];
+  std::vector<double> est_radius, est_center[2], range;
   std::vector<double> center[2], err[3], sig[3], z[3], hikes[3], base[3];
   for (const FrameEvaluation* f : frames) {
     if (!f->ok) continue;
@@ -51,6 +51,7 @@ EvaluationStats Accumulate(const std::vector<const FrameEvaluation*>& frames) {
     nees.push_back(f->nees);
     for (int a = 0; a < 2; ++a) center[a].push_back(f->center_error_px[a]);
     est_radius.push_back(f->estimate_radius_error_px);
+    range.push_back(f->range_km);
     for (int a = 0; a < 2; ++a) {
       est_center[a].push_back(f->estimate_center_error_px[a]);
     }
@@ -70,6 +71,7 @@ EvaluationStats Accumulate(const std::vector<const FrameEvaluation*>& frames) {
   st.nees = ComputeStats(nees);
   for (int a = 0; a < 2; ++a) st.center_error_px[a] = ComputeStats(center[a]);
   st.estimate_radius_error_px = ComputeStats(est_radius);
+  st.range_km = ComputeStats(range);
   for (int a = 0; a < 2; ++a) {
     st.estimate_center_error_px[a] = ComputeStats(est_center[a]);
   }
@@ -364,16 +366,21 @@ std::string EvaluationMarkdown(const std::string& title,
         1);
   }
   os << "\nPer " << Fmt(summary.bin_hours, 0) << " h bin:\n\n"
-     << "| bin [h] | ok | limb radius error, estimate [px] | fitted circle "
+     << "| bin [h] | range [km] | ok | limb radius error, estimate [px] | "
+        "limb centre error std u, v, estimate [px] | fitted circle "
         "radius error [px] | limb offset [px] | error z "
         "mean ± std [km] | reported sigma z [km] | Hikes sigma z [km] | "
-        "error x, y std [km] |\n|---|---|---|---|---|---|---|---|---|\n";
+        "error x, y std [km] |\n|---|---|---|---|---|---|---|---|---|---|---|"
+        "\n";
   for (std::size_t b = 0; b < summary.bins.size(); ++b) {
     const EvaluationStats& s = summary.bins[b];
     os << "| " << Fmt(b * summary.bin_hours, 0) << "-"
-       << Fmt((b + 1) * summary.bin_hours, 0) << " | " << s.ok << "/"
-       << s.frames << " | " << MeanStd(s.estimate_radius_error_px, 3)
-       << " | " << MeanStd(s.radius_error_px, 3) << " | "
+       << Fmt((b + 1) * summary.bin_hours, 0) << " | "
+       << Fmt(s.range_km.mean, 0) << " | " << s.ok << "/" << s.frames << " | "
+       << MeanStd(s.estimate_radius_error_px, 3) << " | "
+       << Fmt(s.estimate_center_error_px[0].std, 3) << ", "
+       << Fmt(s.estimate_center_error_px[1].std, 3) << " | "
+       << MeanStd(s.radius_error_px, 3) << " | "
        << MeanStd(s.limb_offset_px, 3) << " | "
        << MeanStd(s.position_error_km[2], 1) << " | "
        << Fmt(s.sigma_km[2].rms, 1) << " | " << Fmt(s.hikes_sigma_km[2].rms, 1)

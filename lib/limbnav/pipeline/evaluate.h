@@ -84,6 +84,7 @@ struct EvaluationStats {
       limb_offset_rms_px, sigma_px_est, nees;
   ScalarStats center_error_px[2];
   ScalarStats estimate_radius_error_px, estimate_center_error_px[2];
+  ScalarStats range_km;  // true range of the ok frames
   ScalarStats position_error_km[3], sigma_km[3], z[3], hikes_sigma_km[3],
       baseline_error_km[3];
 };

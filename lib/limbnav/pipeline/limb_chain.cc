@@ -48,6 +48,77 @@ Eigen::Matrix3d CircleCovarianceUnitNoise(
   return jtj.inverse();
 }
 
+// The runs whose mean value sum / length is at least `fraction` of the
+// brightest run's (all of them when no run carries a sum).
+SegmentSet BrightRuns(const SegmentSet& in, double fraction) {
+  double brightest = 0.0;
+  for (const Segment& s : in.segments) {
+    if (s.length > 0) brightest = std::max(brightest, s.sum / s.length);
+  }
+  if (!(brightest > 0.0)) return in;
+  SegmentSet out = in;
+  out.segments.clear();
+  for (const Segment& s : in.segments) {
+    if (s.length > 0 && s.sum / s.length >= fraction * brightest) {
+      out.segments.push_back(s);
+    }
+  }
+  return out;
+}
+
+// Pixels of the runs inside the circle of radius_px about center_px.
+double RunPixelsInside(const SegmentSet& runs,
+                       const Eigen::Vector2d& center_px,
+                       double radius_px,
+                       double* total) {
+  double inside = 0.0;
+  *total = 0.0;
+  for (const Segment& s : runs.segments) {
+    *total += s.length;
+    const double dv = s.row - center_px.y();
+    if (std::abs(dv) >= radius_px) continue;
+    const double w = std::sqrt(radius_px * radius_px - dv * dv);
+    const double lo = std::max(center_px.x() - w, s.col_start - 0.5);
+    const double hi = std::min(center_px.x() + w, s.col_end() + 0.5);
+    inside += std::max(0.0, hi - lo);
+  }
+  return inside;
+}
+
+// Why a finished estimate is not a measurement of the Moon (empty: it is).
+std::string LimbQualityProblem(const LimbFrameResult& r,
+                               const SegmentSet& bright,
+                               bool use_windows,
+                               const LimbQualityOptions& q) {
+  std::ostringstream os;
+  const double arc_deg = r.arc_half_rad * 180.0 / kPi;
+  if (q.min_arc_half_deg > 0.0 && arc_deg < q.min_arc_half_deg) {
+    os << "the points span a half-arc of " << arc_deg << " deg (< "
+       << q.min_arc_half_deg << ")";
+    return os.str();
+  }
+  if (q.max_sigma_px > 0.0 && !(r.sigma_px_est <= q.max_sigma_px)) {
+    os << "the points scatter by " << r.sigma_px_est << " px about the limb (> "
+       << q.max_sigma_px << ")";
+    return os.str();
+  }
+  if (!use_windows && q.min_core_inside > 0.0 && !bright.segments.empty() &&
+      r.has_circle) {
+    const double margin = 2.0 * std::abs(r.correction_mean_shift_px) +
+                          q.core_margin_px;
+    double total = 0.0;
+    const double inside = RunPixelsInside(
+        bright, r.circle.center_px, r.circle.radius_px + margin, &total);
+    if (total > 0.0 && inside < q.min_core_inside * total) {
+      os << "only " << 100.0 * inside / total
+         << " % of the bright runs lie inside the fitted limb (+" << margin
+         << " px): the limb is not the bright core's";
+      return os.str();
+    }
+  }
+  return "";
+}
+
 }  // namespace
 
 void LimbChainOptions::Check() const {
@@ -59,6 +130,9 @@ void LimbChainOptions::Check() const {
   estimator.Check();
   LIMBNAV_REQUIRE(std::isfinite(moon_radius_km) && moon_radius_km > 0.0,
                   "limb chain: moon_radius_km must be > 0");
+  LIMBNAV_REQUIRE(std::isfinite(bright_run_fraction) &&
+                      bright_run_fraction >= 0.0 && bright_run_fraction < 1.0,
+                  "limb chain: bright_run_fraction must be in [0, 1)");
   LIMBNAV_REQUIRE(
       std::isfinite(error_correlation_px) && error_correlation_px >= 0.0,
       "limb chain: error_correlation_px must be >= 0");
@@ -95,6 +169,12 @@ LimbChainOptions MakeLimbChainOptions(const std::string& config,
     options.terrain = NavigationShapeModel();
     options.correct_limb_profile = pipeline == "nominal";
     options.error_correlation_px = options.limb.windows.window_size_px;
+    options.bright_run_fraction = pipeline == "overexposed" ? 0.3 : 0.0;
+    if (pipeline == "overexposed") {
+      options.quality.min_arc_half_deg = 20.0;
+      options.quality.max_sigma_px = 3.0;
+      options.quality.min_core_inside = 0.8;
+    }
   }
   options.str_windows.size = options.limb.windows.window_size_px;
   options.str_windows.max_windows = options.limb.windows.max_windows;
@@ -391,6 +471,11 @@ LimbFrameResult ProcessLimbFrame(const LimbFrameInput& input,
     return finish("bad_input", "no image and no segments for the frame");
   }
   r.n_segments = static_cast<int>(segments->segments.size());
+  SegmentSet bright;
+  if (!options.use_windows && options.bright_run_fraction > 0.0) {
+    bright = BrightRuns(*segments, options.bright_run_fraction);
+    segments = &bright;
+  }
 
   // 2. Light direction along the boresight, segments cycle.
   const Clock::time_point t_seg = Clock::now();
@@ -573,6 +658,14 @@ LimbFrameResult ProcessLimbFrame(const LimbFrameInput& input,
   LimbFrameGeometry geometry;
   geometry.moon_fixed_from_cam = input.moon_fixed_from_cam;
   EstimateFromLimbPoints(points, camera, options, &r, geometry);
+  if (r.ok() && options.quality.enabled()) {
+    const std::string why =
+        LimbQualityProblem(r, bright, options.use_windows, options.quality);
+    if (!why.empty()) {
+      r.has_position = false;
+      return finish("inconsistent_limb", why);
+    }
+  }
   r.timing.total_us = MicrosecondsSince(start);
   return r;
 }

@@ -50,6 +50,27 @@
 
 namespace limbnav {
 
+// Checks of a finished estimate: a frame failing one gets the status
+// "inconsistent_limb" and no measurement. 0 disables a check.
+struct LimbQualityOptions {
+  // Smallest half-arc the points must span about the fitted centre [deg]
+  // (a short arc leaves the range to the noise, and on over-exposed images
+  // it is usually a ghost's or the terminator's edge).
+  double min_arc_half_deg = 0.0;
+  // Largest rms scatter of the points about the fitted limb [px].
+  double max_sigma_px = 0.0;
+  // Segments-only pipeline: smallest fraction of the bright runs'
+  // (bright_run_fraction) pixels inside the fitted limb widened by
+  // 2 |mean spread shift| + core_margin_px (the Moon's core and halo are
+  // inside its own limb; a ghost's circle leaves them out).
+  double min_core_inside = 0.0;
+  double core_margin_px = 5.0;
+  bool enabled() const {
+    return min_arc_half_deg > 0.0 || max_sigma_px > 0.0 ||
+           min_core_inside > 0.0;
+  }
+};
+
 struct LimbChainOptions {
   // Nominal pipeline (segments, then windows) if true; segments only if
   // false (the over-exposed pipeline).
@@ -62,6 +83,17 @@ struct LimbChainOptions {
   // Re-run the segments cycle when alpha_sun at the coarse line of sight
   // differs from the boresight one by more than this [deg].
   double realpha_deg = 0.5;
+  // Segments-only pipeline: keep only the runs whose mean value (sum /
+  // length, when the segments carry sums) is at least this fraction of the
+  // brightest run's. On over-exposed images the Moon's rows are one run
+  // through its saturated core (mean over 1,000 DN at 10 ms), while the
+  // ghost, stray light and stars give runs just above the threshold
+  // (200-500 DN): without this the left-most or right-most run of a row can
+  // be the ghost's, and RANSAC can prefer the ghost's arc. 0: all runs.
+  double bright_run_fraction = 0.0;
+  // Checks of the estimate (default config, over-exposed pipeline: half-arc
+  // >= 20 deg, scatter <= 3 px, >= 80 % of the bright runs inside).
+  LimbQualityOptions quality;
   // Correlation length of the points' errors along the limb [px]. Points
   // within it share their model errors (the same window's terrain and
   // photometry, overlapping Zernike masks, a smooth over-exposure spread),
