@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 
@@ -101,7 +102,16 @@ LimbProfileCorrection CorrectLimbProfile(const std::vector<Window>& windows,
       !(sun_in_cam.norm() > 0.0)) {
     return out;
   }
-  const Photometry photometry(options.photometry);
+  // Photometry tabulates its phase terms on construction (2 M
+  // instructions): one per thread, rebuilt only if the options change.
+  thread_local std::unique_ptr<Photometry> cached;
+  if (cached == nullptr ||
+      cached->options().model != options.photometry.model ||
+      cached->options().normal_albedo != options.photometry.normal_albedo ||
+      cached->options().phase_function != options.photometry.phase_function) {
+    cached = std::make_unique<Photometry>(options.photometry);
+  }
+  const Photometry& photometry = *cached;
   ZernikeOptions refine_options = zernike;
   refine_options.saturation_dn = std::numeric_limits<double>::infinity();
   const ZernikeEdgeRefiner refiner(refine_options);

@@ -11,17 +11,39 @@ namespace limbnav {
 
 namespace {
 
-// beta(q(psi)) of the header comment.
-double TerrainAngle(const LimbTerrainFrame& terrain,
-                    const Eigen::Vector3d& m,
-                    const Eigen::Vector3d& e,
-                    const Eigen::Vector3d& t,
-                    double psi) {
-  const Eigen::Vector3d u = std::cos(psi) * t - std::sin(psi) * e;
-  const double r_km = terrain.dem->RadiusKmAt(terrain.moon_fixed_from_cam * u);
-  const Eigen::Vector3d q = m + r_km * u;
-  return std::atan2(q.dot(t), q.dot(e));
-}
+// The plane of one limb direction: beta(q(psi)) of the header comment,
+// with the plane's axes also in the Moon-fixed frame so that a sample costs
+// one sincos and one map lookup.
+class SilhouettePlane {
+ public:
+  SilhouettePlane(const LimbTerrainFrame& terrain,
+                  const Eigen::Vector3d& m,
+                  const Eigen::Vector3d& e,
+                  const Eigen::Vector3d& t)
+      : dem_(*terrain.dem),
+        m_dot_t_(m.dot(t)),
+        m_dot_e_(m.dot(e)),
+        t_fixed_(terrain.moon_fixed_from_cam * t),
+        e_fixed_(terrain.moon_fixed_from_cam * e) {}
+
+  // Moon-fixed unit vector u(psi).
+  Eigen::Vector3d DirectionFixed(double psi) const {
+    return std::cos(psi) * t_fixed_ - std::sin(psi) * e_fixed_;
+  }
+  // tan(beta) of the terrain point at psi (beta < 90 deg, so the tangent
+  // orders the angles).
+  double TanAngle(double psi) const {
+    const double c = std::cos(psi), s = std::sin(psi);
+    const double r_km = dem_.RadiusKmAt(c * t_fixed_ - s * e_fixed_);
+    // q = m + r u, u = c t - s e: q.t = m.t + r c, q.e = m.e - r s.
+    return (m_dot_t_ + r_km * c) / (m_dot_e_ - r_km * s);
+  }
+
+ private:
+  const LunarDem& dem_;
+  double m_dot_t_, m_dot_e_;
+  Eigen::Vector3d t_fixed_, e_fixed_;
+};
 
 }  // namespace
 
@@ -46,27 +68,68 @@ double SilhouetteExcessRad(const LimbTerrainFrame& terrain,
   CHECK(rho > terrain.dem->MaxRadiusKm()) << "camera inside the Moon's map";
   const Eigen::Vector3d e = moon_in_cam_km / rho;
   const double beta0 = std::asin(radius_km / rho);
-  const double half =
-      std::acos(terrain.dem->MinRadiusKm() / terrain.dem->MaxRadiusKm()) +
-      0.01;
-  const int n = static_cast<int>(std::ceil(half / options.step_rad));
-  double best = -1.0;
+  // Coarse search outwards from the tangent point, both ways. A terrain
+  // point at psi of radius r stands out of the line at angle beta iff
+  // r cos(psi - beta) > rho sin(beta) (its distance from the line, in the
+  // plane), so a side ends where even R_max fails that test for the best
+  // line so far, and samples whose map block bound (LunarDem::
+  // LocalMaxRadiusKm, level 0) fails it are skipped.
+  const SilhouettePlane plane(terrain, moon_in_cam_km, e, t_cam);
+  const LunarDem& dem = *terrain.dem;
+  const double r_max = dem.MaxRadiusKm();
+  const double r_min = dem.MinRadiusKm();
+  double best_tan = plane.TanAngle(beta0);
   double best_psi = beta0;
-  for (int i = -n; i <= n; ++i) {
-    const double psi = beta0 + i * options.step_rad;
-    const double b = TerrainAngle(terrain, moon_in_cam_km, e, t_cam, psi);
-    if (b > best) {
-      best = b;
-      best_psi = psi;
+  double best_beta = std::atan(best_tan);
+  double line_km = rho * std::sin(best_beta);
+  const int n_max = static_cast<int>(std::ceil(1.0 / options.step_rad));
+  for (int sign : {-1, 1}) {
+    double bound_km = r_max;
+    double bound_until = beta0;  // the bound holds up to here
+    bool have_bound = false;
+    for (int k = 1; k <= n_max; ++k) {
+      const double psi = beta0 + sign * k * options.step_rad;
+      const double delta = std::abs(psi - best_beta);
+      if (r_max * std::cos(delta) < line_km) break;
+      if (!have_bound || sign * (psi - bound_until) > 0.0) {
+        double safe_km = 0.0;
+        bound_km =
+            dem.LocalMaxRadiusKm(r_min * plane.DirectionFixed(psi), 0, &safe_km);
+        bound_until = psi + sign * safe_km / r_min;
+        have_bound = true;
+      }
+      if (bound_km * std::cos(delta) < line_km) continue;
+      const double b = plane.TanAngle(psi);
+      if (b > best_tan) {
+        best_tan = b;
+        best_psi = psi;
+        best_beta = std::atan(best_tan);
+        line_km = rho * std::sin(best_beta);
+      }
     }
   }
-  const int m =
-      static_cast<int>(std::ceil(options.step_rad / options.fine_step_rad));
-  for (int i = -m; i <= m; ++i) {
-    if (i == 0) continue;
-    const double psi = best_psi + i * options.fine_step_rad;
-    best = std::max(best, TerrainAngle(terrain, moon_in_cam_km, e, t_cam, psi));
+  // Golden-section refinement on [best_psi - step, best_psi + step].
+  constexpr double kInvPhi = 0.6180339887498949;
+  double lo = best_psi - options.step_rad, hi = best_psi + options.step_rad;
+  double x1 = hi - kInvPhi * (hi - lo), x2 = lo + kInvPhi * (hi - lo);
+  double f1 = plane.TanAngle(x1);
+  double f2 = plane.TanAngle(x2);
+  while (hi - lo > options.fine_step_rad) {
+    if (f1 > f2) {
+      hi = x2;
+      x2 = x1;
+      f2 = f1;
+      x1 = hi - kInvPhi * (hi - lo);
+      f1 = plane.TanAngle(x1);
+    } else {
+      lo = x1;
+      x1 = x2;
+      f1 = f2;
+      x2 = lo + kInvPhi * (hi - lo);
+      f2 = plane.TanAngle(x2);
+    }
   }
+  const double best = std::atan(std::max({best_tan, f1, f2}));
   return best - beta0;
 }
 

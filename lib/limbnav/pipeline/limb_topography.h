@@ -16,16 +16,16 @@
 //   q(psi) = m + r(u) u,  u(psi) = cos(psi) t - sin(psi) e,
 // r(u) the DEM radius in the Moon-fixed direction moon_fixed_from_cam u.
 // Seen from the camera, q is at the angle beta(q) = atan2(q.t, q.e) from e;
-// the silhouette angle is beta_t = max over psi of beta(q(psi)), searched on
-// psi in [beta_0 - Phi, beta_0 + Phi] around the sphere's tangent point
-// psi = beta_0 = asin(R / rho) (a point at angle phi from the tangent point
-// reaches r cos(phi) along the tangent point's normal, so no point beyond
-// Phi = acos(R_min / R_max) + 0.01 rad (the map's lowest and highest radii;
-// the margin covers the lines of sight's fan) can stand out; 0.16 rad for
-// LOLA). The search is coarse (step_rad) then fine
-// (fine_step_rad) about the coarse maximum. The correction rotates s in its
-// plane
-// by beta_0 - beta_t:
+// the silhouette angle is beta_t = max over psi of beta(q(psi)), searched
+// around the sphere's tangent point psi = beta_0 = asin(R / rho). A point of
+// radius r at psi stands out of the line at angle beta iff
+// r cos(psi - beta) > rho sin(beta) (its signed distance from the line, in
+// the plane), so the search goes outwards from psi = beta_0 on both sides
+// until R_max, the map's highest radius, fails that test for the best line
+// so far, skipping samples whose map block bound (LunarDem::
+// LocalMaxRadiusKm) fails it; the coarse search (step_rad) is followed by a
+// golden-section refinement of the best sample to fine_step_rad. The
+// correction rotates s in its plane by beta_0 - beta_t:
 //   s' = cos(gamma + beta_0 - beta_t) e + sin(gamma + beta_0 - beta_t) t,
 //   gamma = angle(s, e),
 // so a ray on the terrain silhouette becomes a ray tangent to the sphere of
@@ -55,8 +55,9 @@ namespace limbnav {
 struct LimbTopographyOptions {
   // Coarse step of the search [rad]; the map's posts are 0.0044 rad apart.
   double step_rad = 0.003;
-  // Fine step about the coarse maximum (+-step_rad) [rad].
-  double fine_step_rad = 0.0005;
+  // Width to which the golden-section refinement of the best coarse
+  // sample (+-step_rad) is carried [rad].
+  double fine_step_rad = 0.0002;
 
   // Throws limbnav::Error naming the field.
   void Check() const;
