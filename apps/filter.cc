@@ -19,7 +19,15 @@ DEFINE_string(measurements,
 DEFINE_double(edge_sigma_px,
               0.0,
               "Edge-noise sigma scaling the estimator covariance [px] "
-              "(default: 1 for nominal, 50 for overexposed, as in the study).");
+              "(default: 1 for nominal, 50 for overexposed, as in the study). "
+              "With --covariance_from_points, a factor on the points' own "
+              "scatter (default 1).");
+DEFINE_string(covariance_from_points,
+              "auto",
+              "Scale each measurement's covariance by its sigma_px_est (the "
+              "points' own scatter, a measurements.csv column) instead of a "
+              "fixed edge sigma: yes, no, or auto (yes for --config default, "
+              "no for paper, the study's fixed sigmas).");
 
 namespace limbnav {
 
@@ -44,9 +52,20 @@ int FilterMain() {
   options.ekf_csv = FLAGS_out.empty()
                         ? results / "ekf.csv"
                         : std::filesystem::path(FLAGS_out) / "ekf.csv";
+  LIMBNAV_REQUIRE(FLAGS_covariance_from_points == "yes" ||
+                      FLAGS_covariance_from_points == "no" ||
+                      FLAGS_covariance_from_points == "auto",
+                  "--covariance_from_points: expected yes, no or auto, got '"
+                      << FLAGS_covariance_from_points << "'");
+  options.covariance_from_points =
+      FLAGS_covariance_from_points == "yes" ||
+      (FLAGS_covariance_from_points == "auto" && FLAGS_config == "default");
   options.filter.edge_sigma_px =
-      FLAGS_edge_sigma_px > 0.0 ? FLAGS_edge_sigma_px
-                                : (FLAGS_images == "overexposed" ? 50.0 : 1.0);
+      FLAGS_edge_sigma_px > 0.0
+          ? FLAGS_edge_sigma_px
+          : (options.covariance_from_points
+                 ? 1.0
+                 : (FLAGS_images == "overexposed" ? 50.0 : 1.0));
   options.threads = 0;
   options.Check();
   const FilterFilesSummary s = RunFilterFiles(options);

@@ -89,6 +89,7 @@ std::vector<MeasurementRow> ParseMeasurementsCsv(const std::string& text,
     m.center_v_px = optional_double(row, "center_v_px");
     m.radius_px = optional_double(row, "radius_px");
     m.time_us = optional_double(row, "time_us");
+    m.sigma_px_est = optional_double(row, "sigma_px_est");
     for (int i = 0; i < 3; ++i) {
       m.moon_in_cam_km[i] = table.GetDoubleOrNan(
           row, std::string("moon_in_cam_") + axes[i] + "_km");
@@ -304,6 +305,20 @@ void WriteEkfCsv(const std::filesystem::path& path,
   writer.Commit();
 }
 
+void ScaleByEstimatedSigma(const std::string& source,
+                           std::vector<MeasurementRow>* rows) {
+  for (MeasurementRow& m : *rows) {
+    if (m.status != "ok") continue;
+    LIMBNAV_REQUIRE(std::isfinite(m.sigma_px_est) && m.sigma_px_est > 0.0,
+                    source << ":" << m.line << ": frame " << m.frame
+                           << ": sigma_px_est is missing or not positive, "
+                              "so the covariance cannot be scaled by the "
+                              "points' own scatter (give an edge sigma "
+                              "instead)");
+    m.cov_km2 *= m.sigma_px_est * m.sigma_px_est;
+  }
+}
+
 void FilterFilesOptions::Check() const {
   LIMBNAV_REQUIRE(!frames_csv.empty(), "filter: frames_csv is not set");
   LIMBNAV_REQUIRE(!measurements_csv.empty(),
@@ -316,8 +331,11 @@ FilterFilesSummary RunFilterFiles(const FilterFilesOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   options.Check();
   const std::vector<FrameRecord> frames = ReadFramesCsv(options.frames_csv);
-  const std::vector<MeasurementRow> rows =
+  std::vector<MeasurementRow> rows =
       ReadMeasurementsCsv(options.measurements_csv);
+  if (options.covariance_from_points) {
+    ScaleByEstimatedSigma(options.measurements_csv.string(), &rows);
+  }
   const std::vector<NavEpoch> epochs =
       BuildNavEpochs(frames, rows, options.measurements_csv.string());
   std::optional<Eigen::Vector3d> v_guess;

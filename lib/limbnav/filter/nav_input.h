@@ -21,6 +21,7 @@
 
 #include <Eigen/Core>
 #include <filesystem>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -45,6 +46,9 @@ struct MeasurementRow {
   Eigen::Vector3d moon_in_cam_km = Eigen::Vector3d::Zero();
   Eigen::Matrix3d cov_km2 = Eigen::Matrix3d::Identity();  // sigma_px = 1
   double time_us = 0.0;
+  // The points' own scatter across the limb [px] (optional column written
+  // by the process stage; NaN when absent).
+  double sigma_px_est = std::numeric_limits<double>::quiet_NaN();
   int line = 0;  // line in the file (0 when not read from a file)
 };
 
@@ -55,6 +59,13 @@ std::vector<MeasurementRow> ParseMeasurementsCsv(const std::string& text,
                                                  const std::string& source);
 void WriteMeasurementsCsv(const std::filesystem::path& path,
                           const std::vector<MeasurementRow>& rows);
+
+// Multiplies the covariance of every ok row by sigma_px_est^2, the
+// points' own scatter, so that the filter's edge_sigma_px becomes a factor
+// on it (1: the estimator's covariance as reported). Throws limbnav::Error
+// naming the line if an ok row has no positive sigma_px_est.
+void ScaleByEstimatedSigma(const std::string& source,
+                           std::vector<MeasurementRow>* rows);
 
 // cam_from_body * body_from_j2000 * J2000_from_eclip.
 Eigen::Matrix3d CamFromEclip(const FrameRecord& frame);
@@ -92,6 +103,10 @@ struct FilterFilesOptions {
   // Initial velocity guess relative to the EMB, J2000 axes [km/s]; without
   // it the co-rotating guess of InitialStateFromFirstMeasurement is used.
   std::optional<Eigen::Vector3d> initial_velocity_j2000_kms;
+  // Scale each covariance by its row's sigma_px_est^2 first
+  // (ScaleByEstimatedSigma): filter.edge_sigma_px is then a factor on the
+  // estimator's own covariance instead of an edge noise in pixels.
+  bool covariance_from_points = false;
   // Threads for the ephemeris table.
   int threads = 1;
   // Throws limbnav::Error naming the field.

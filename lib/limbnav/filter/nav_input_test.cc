@@ -120,6 +120,35 @@ TEST(MeasurementsCsv, RefusesNanRowsWithTheLine) {
   EXPECT_THROW(ParseMeasurementsCsv(MeasurementsText(rows), "m.csv"), Error);
 }
 
+TEST(MeasurementsCsv, ScalesByTheEstimatedSigma) {
+  const std::string text =
+      "frame,status,moon_in_cam_x_km,moon_in_cam_y_km,moon_in_cam_z_km,"
+      "cov_xx_km2,cov_xy_km2,cov_xz_km2,cov_yy_km2,cov_yz_km2,cov_zz_km2,"
+      "sigma_px_est\n"
+      "0,ok,1,2,50000,4,0,0,9,0,100,0.5\n"
+      "1,no_moon,nan,nan,nan,nan,nan,nan,nan,nan,nan,nan\n"
+      "2,ok,1,2,50000,4,1,0,9,0,100,2\n";
+  std::vector<MeasurementRow> rows = ParseMeasurementsCsv(text, "m.csv");
+  ScaleByEstimatedSigma("m.csv", &rows);
+  EXPECT_DOUBLE_EQ(rows[0].cov_km2(0, 0), 1.0);
+  EXPECT_DOUBLE_EQ(rows[0].cov_km2(2, 2), 25.0);
+  EXPECT_DOUBLE_EQ(rows[2].cov_km2(0, 1), 4.0);
+  EXPECT_DOUBLE_EQ(rows[2].cov_km2(1, 0), 4.0);
+  // An ok row without the column: refused, naming the line.
+  const std::string no_sigma =
+      "frame,status,moon_in_cam_x_km,moon_in_cam_y_km,moon_in_cam_z_km,"
+      "cov_xx_km2,cov_xy_km2,cov_xz_km2,cov_yy_km2,cov_yz_km2,cov_zz_km2\n"
+      "0,ok,1,2,50000,4,0,0,9,0,100\n";
+  std::vector<MeasurementRow> bare = ParseMeasurementsCsv(no_sigma, "b.csv");
+  try {
+    ScaleByEstimatedSigma("b.csv", &bare);
+    ADD_FAILURE() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("b.csv:2"), std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(BuildNavEpochs, MissingFramesAndUnknownFrames) {
   std::vector<MeasurementRow> rows = SomeRows();
   rows.erase(rows.begin() + 3, rows.begin() + 6);  // frames 3, 4, 5 missing
