@@ -87,7 +87,7 @@ double RunPixelsInside(const SegmentSet& runs,
 
 // Why a finished estimate is not a measurement of the Moon (empty: it is).
 std::string LimbQualityProblem(const LimbFrameResult& r,
-                               const SegmentSet& bright,
+                               const SegmentSet& core,
                                bool use_windows,
                                const LimbQualityOptions& q) {
   std::ostringstream os;
@@ -102,16 +102,16 @@ std::string LimbQualityProblem(const LimbFrameResult& r,
        << q.max_sigma_px << ")";
     return os.str();
   }
-  if (!use_windows && q.min_core_inside > 0.0 && !bright.segments.empty() &&
+  if (!use_windows && q.min_core_inside > 0.0 && !core.segments.empty() &&
       r.has_circle) {
     const double margin = 2.0 * std::abs(r.correction_mean_shift_px) +
                           q.core_margin_px;
     double total = 0.0;
     const double inside = RunPixelsInside(
-        bright, r.circle.center_px, r.circle.radius_px + margin, &total);
+        core, r.circle.center_px, r.circle.radius_px + margin, &total);
     if (total > 0.0 && inside < q.min_core_inside * total) {
       os << "only " << 100.0 * inside / total
-         << " % of the bright runs lie inside the fitted limb (+" << margin
+         << " % of the bright core's runs lie inside the fitted limb (+" << margin
          << " px): the limb is not the bright core's";
       return os.str();
     }
@@ -130,6 +130,10 @@ void LimbChainOptions::Check() const {
   estimator.Check();
   LIMBNAV_REQUIRE(std::isfinite(moon_radius_km) && moon_radius_km > 0.0,
                   "limb chain: moon_radius_km must be > 0");
+  LIMBNAV_REQUIRE(std::isfinite(quality.core_run_fraction) &&
+                      quality.core_run_fraction > 0.0 &&
+                      quality.core_run_fraction < 1.0,
+                  "limb chain: quality.core_run_fraction must be in (0, 1)");
   LIMBNAV_REQUIRE(std::isfinite(bright_run_fraction) &&
                       bright_run_fraction >= 0.0 && bright_run_fraction < 1.0,
                   "limb chain: bright_run_fraction must be in [0, 1)");
@@ -471,7 +475,12 @@ LimbFrameResult ProcessLimbFrame(const LimbFrameInput& input,
     return finish("bad_input", "no image and no segments for the frame");
   }
   r.n_segments = static_cast<int>(segments->segments.size());
-  SegmentSet bright;
+  // The bright core, for the quality check; and the runs the segments
+  // cycle sees.
+  SegmentSet core, bright;
+  if (!options.use_windows && options.quality.min_core_inside > 0.0) {
+    core = BrightRuns(*segments, options.quality.core_run_fraction);
+  }
   if (!options.use_windows && options.bright_run_fraction > 0.0) {
     bright = BrightRuns(*segments, options.bright_run_fraction);
     segments = &bright;
@@ -660,7 +669,7 @@ LimbFrameResult ProcessLimbFrame(const LimbFrameInput& input,
   EstimateFromLimbPoints(points, camera, options, &r, geometry);
   if (r.ok() && options.quality.enabled()) {
     const std::string why =
-        LimbQualityProblem(r, bright, options.use_windows, options.quality);
+        LimbQualityProblem(r, core, options.use_windows, options.quality);
     if (!why.empty()) {
       r.has_position = false;
       return finish("inconsistent_limb", why);

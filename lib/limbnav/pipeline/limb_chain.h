@@ -59,12 +59,15 @@ struct LimbQualityOptions {
   double min_arc_half_deg = 0.0;
   // Largest rms scatter of the points about the fitted limb [px].
   double max_sigma_px = 0.0;
-  // Segments-only pipeline: smallest fraction of the bright runs'
-  // (bright_run_fraction) pixels inside the fitted limb widened by
-  // 2 |mean spread shift| + core_margin_px (the Moon's core and halo are
-  // inside its own limb; a ghost's circle leaves them out).
+  // Segments-only pipeline: smallest fraction of the bright core's pixels
+  // inside the fitted limb widened by 2 |mean spread shift| +
+  // core_margin_px (the Moon's core and halo are inside its own limb; a
+  // ghost's circle leaves them out). The core: the runs whose mean value
+  // is at least core_run_fraction of the brightest run's (when the
+  // segments carry sums).
   double min_core_inside = 0.0;
   double core_margin_px = 5.0;
+  double core_run_fraction = 0.3;
   bool enabled() const {
     return min_arc_half_deg > 0.0 || max_sigma_px > 0.0 ||
            min_core_inside > 0.0;

@@ -265,6 +265,82 @@ TEST_F(SyntheticDataset, WritesOverlaysOnRequest) {
   EXPECT_FALSE(fs::exists(o.out_dir / "overlays" / "0000.png"));
 }
 
+// Runs of one disk, row by row, each pixel worth value_dn.
+void AddDiskRuns(const Eigen::Vector2d& c, double r, double value_dn,
+                 std::vector<Segment>* runs) {
+  for (int v = static_cast<int>(std::ceil(c.y() - r));
+       v <= static_cast<int>(std::floor(c.y() + r)); ++v) {
+    const double w = std::sqrt(std::max(0.0, r * r - (v - c.y()) * (v - c.y())));
+    const int c0 = static_cast<int>(std::lround(c.x() - w));
+    const int c1 = static_cast<int>(std::lround(c.x() + w));
+    if (c1 < c0) continue;
+    Segment s;
+    s.row = v;
+    s.col_start = c0;
+    s.length = c1 - c0 + 1;
+    s.sum = value_dn * s.length;
+    runs->push_back(s);
+  }
+}
+
+// Over-exposed frame with a faint ghost beside the saturated Moon, the
+// Sun to the left (left-to-right scan: the first pixel of the left-most run
+// of each row). Where the ghost's rows overlap the Moon's, its run comes
+// first; below the Moon it is alone. The default chain keeps the bright
+// runs only and finds the Moon's limb.
+TEST(ProcessLimbFrame, OverexposedChainIgnoresAFaintGhost) {
+  const CameraModel camera = DistortedTestCamera();
+  const Eigen::Vector2d moon_c(560.0, 420.0), ghost_c(380.0, 600.0);
+  const double moon_r = 90.0, ghost_r = 110.0;
+  std::vector<Segment> moon, ghost;
+  AddDiskRuns(moon_c, moon_r, 4095.0, &moon);
+  AddDiskRuns(ghost_c, ghost_r, 260.0, &ghost);
+  // Merge per row; where a ghost run overlaps the Moon's, keep them as two
+  // runs cut at the Moon's first column (the ghost's part first).
+  std::map<int, std::vector<Segment>> by_row;
+  for (const Segment& s : moon) by_row[s.row].push_back(s);
+  for (Segment s : ghost) {
+    auto& row = by_row[s.row];
+    if (!row.empty() && s.col_end() >= row.front().col_start - 1) {
+      s.length = row.front().col_start - 1 - s.col_start;
+      if (s.length < 1) continue;
+      s.sum = 260.0 * s.length;
+    }
+    row.insert(row.begin(), s);
+  }
+  SegmentSet set;
+  set.threshold_dn = 200;
+  for (auto& [row, runs] : by_row) {
+    std::sort(runs.begin(), runs.end(), [](const Segment& a, const Segment& b) {
+      return a.col_start < b.col_start;
+    });
+    for (const Segment& s : runs) set.segments.push_back(s);
+  }
+  const Eigen::Vector3d sun_in_cam = Eigen::Vector3d(-1.0, 0.0, 0.2).normalized();
+  LimbFrameInput input;
+  input.segments = &set;
+  input.sun_in_cam = sun_in_cam;
+  LimbChainOptions chain = MakeLimbChainOptions("default", "overexposed");
+  chain.correct_overexposure = false;  // a sharp synthetic edge
+  chain.terrain = nullptr;
+  const LimbFrameResult r = ProcessLimbFrame(input, camera, chain);
+  ASSERT_TRUE(r.ok()) << r.status << " " << r.reason;
+  EXPECT_NEAR(r.circle.center_px.x(), moon_c.x(), 2.0);
+  EXPECT_NEAR(r.circle.center_px.y(), moon_c.y(), 2.0);
+  EXPECT_NEAR(r.circle.radius_px, moon_r, 2.0);
+  // With every run kept, the ghost's left ends join the candidates: the
+  // chain may still find the Moon, but it must never return the ghost's
+  // circle as a measurement (the bright-core check refuses it).
+  chain.bright_run_fraction = 0.0;
+  const LimbFrameResult all = ProcessLimbFrame(input, camera, chain);
+  if (all.ok()) {
+    EXPECT_NEAR(all.circle.center_px.x(), moon_c.x(), 3.0);
+    EXPECT_NEAR(all.circle.radius_px, moon_r, 3.0);
+  } else {
+    EXPECT_EQ(all.status, "inconsistent_limb") << all.reason;
+  }
+}
+
 // Per-frame failures are statuses with reasons.
 TEST(ProcessLimbFrame, BadInputsGiveStatusesWithReasons) {
   const CameraModel camera = DistortedTestCamera();
