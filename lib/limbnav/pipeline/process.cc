@@ -496,9 +496,14 @@ ProcessSummary RunProcess(const ProcessOptions& options) {
   WriteLimbMeasurementsCsv(measurements, rows);
   if (options.write_limb_points) {
     for (const LimbFrameResult& r : results) {
-      if (!r.ok() || r.points_px.empty()) continue;
-      WriteLimbPointsCsv(
-          out_dir / "limb_points" / (FrameName(r.frame) + ".csv"), r);
+      const fs::path path =
+          out_dir / "limb_points" / (FrameName(r.frame) + ".csv");
+      if (!r.ok() || r.points_px.empty()) {
+        // A file from an earlier run would outlive the frame's new status.
+        fs::remove(path);
+        continue;
+      }
+      WriteLimbPointsCsv(path, r);
     }
   }
 
