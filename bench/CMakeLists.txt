@@ -1,3 +1,7 @@
 # Google Benchmark programs; figures go to docs/performance.md.
 limbnav_add_bench(NAME astro_bench SRCS astro_bench.cc DEPS sim astro)
 limbnav_add_bench(NAME render_bench SRCS render_bench.cc DEPS sim)
+limbnav_add_bench(NAME chain_bench SRCS chain_bench.cc DEPS pipeline sim io astro)
+# The default chain's shape model (LDEM) when LIMBNAV_DATASETS is unset.
+target_compile_definitions(chain_bench PRIVATE
+  LIMBNAV_BENCH_DATASETS_DIR="${LIMBNAV_DATASETS_DIR}")

@@ -358,6 +358,9 @@ std::vector<Eigen::Vector2d> Gather(const std::vector<Eigen::Vector2d>& points,
   return out;
 }
 
+// Points scored between two checks of the RANSAC early exit.
+constexpr int kScoreBlock = 16;
+
 bool RadiusInBounds(const PixelCircle& circle, const CircleFitOptions& opt) {
   return circle.radius_px >= opt.min_radius_px &&
          circle.radius_px <= opt.max_radius_px;
@@ -425,15 +428,23 @@ RobustCircleFit FitLimbCircle(const std::vector<Eigen::Vector2d>& points_px,
           !RadiusInBounds(hypothesis, options)) {
         continue;
       }
+      // MSAC score. Its terms are >= 0, so the partial sums never decrease
+      // (also in floating point): once one reaches best_score the
+      // hypothesis cannot win and the rest is skipped (checked every
+      // kScoreBlock points), which changes nothing in the outcome.
       double score = 0.0;
       int count = 0;
-      for (const auto& p : pts) {
-        const double e = CircleResidual(hypothesis, p);
-        if (std::abs(e) < t) {
-          ++count;
-          score += e * e;
-        } else {
-          score += t * t;
+      for (int begin = 0; begin < n && score < best_score;
+           begin += kScoreBlock) {
+        const int end = std::min(n, begin + kScoreBlock);
+        for (int i = begin; i < end; ++i) {
+          const double e = CircleResidual(hypothesis, pts[i]);
+          if (std::abs(e) < t) {
+            ++count;
+            score += e * e;
+          } else {
+            score += t * t;
+          }
         }
       }
       if (score < best_score) {

@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <vector>
 
 #include "limbnav/util/error.h"
 #include "limbnav/util/random.h"
@@ -159,6 +161,74 @@ TEST(CircleFit, RansacIsReproducible) {
   EXPECT_EQ(a.circle.radius_px, b.circle.radius_px);
   EXPECT_EQ(a.inlier_indices, b.inlier_indices);
   EXPECT_EQ(a.iterations, b.iterations);
+}
+
+// The documented RANSAC search written out plainly (every hypothesis
+// scored over all points, no early exit): FitLimbCircle must draw the same
+// hypotheses, stop after the same count and keep the same inliers.
+TEST(CircleFit, RansacMatchesAPlainSearch) {
+  for (uint64_t seed = 1; seed <= 6; ++seed) {
+    Rng data_rng(seed);
+    std::vector<Eigen::Vector2d> points =
+        ArcPoints(Eigen::Vector2d(300.0, 420.0), 85.0, 0.3, 200.0 * kDeg, 150);
+    for (auto& p : points) {
+      p += 0.3 * Eigen::Vector2d(StandardNormal(&data_rng),
+                                 StandardNormal(&data_rng));
+      if (Uniform01(&data_rng) < 0.3 + 0.05 * seed) {  // outliers
+        p += Eigen::Vector2d(40.0 * Uniform01(&data_rng) - 20.0,
+                             40.0 * Uniform01(&data_rng) - 20.0);
+      }
+    }
+    CircleFitOptions options;
+    options.ransac.refinement_passes = 0;
+    options.ransac.seed = 1000 + seed;
+    const RobustCircleFit fit = FitLimbCircle(points, options, nullptr);
+    ASSERT_EQ(fit.status, LimbStatus::kOk);
+
+    const int n = static_cast<int>(points.size());
+    const double t = options.ransac.inlier_threshold_px;
+    Rng rng(options.ransac.seed);
+    double best_score = std::numeric_limits<double>::infinity();
+    PixelCircle best;
+    int needed = options.ransac.max_iterations, it = 0;
+    for (; it < options.ransac.max_iterations; ++it) {
+      if (it >= options.ransac.min_iterations && it >= needed) break;
+      int idx[3];
+      for (int& i : idx) {
+        i = std::min(n - 1, static_cast<int>(Uniform01(&rng) * n));
+      }
+      if (idx[1] == idx[0] || idx[2] == idx[0] || idx[2] == idx[1]) continue;
+      PixelCircle h;
+      if (!internal::CircleThroughThreePoints(
+              points[idx[0]], points[idx[1]], points[idx[2]], &h) ||
+          h.radius_px < options.min_radius_px ||
+          h.radius_px > options.max_radius_px) {
+        continue;
+      }
+      double score = 0.0;
+      int count = 0;
+      for (const auto& p : points) {
+        const double e = (p - h.center_px).norm() - h.radius_px;
+        score += std::abs(e) < t ? e * e : t * t;
+        count += std::abs(e) < t;
+      }
+      if (score < best_score) {
+        best_score = score;
+        best = h;
+        const double w = static_cast<double>(count) / n;
+        const double k = std::log(1.0 - options.ransac.confidence) /
+                         std::log(1.0 - w * w * w);
+        needed = static_cast<int>(
+            std::min<double>(std::ceil(k), options.ransac.max_iterations));
+      }
+    }
+    std::vector<int> inliers;
+    for (int i = 0; i < n; ++i) {
+      if (std::abs(CircleResidual(best, points[i])) < t) inliers.push_back(i);
+    }
+    EXPECT_EQ(fit.iterations, it) << "seed " << seed;
+    EXPECT_EQ(fit.inlier_indices, inliers) << "seed " << seed;
+  }
 }
 
 TEST(CircleFit, UndistortedOptionFitsTheIdealCircle) {

@@ -27,6 +27,8 @@
 //     give candidates (the pixel of the pair with the smaller |LoG|), kept
 //     if the Sobel gradient magnitude there is at least
 //     min_gradient_fraction of the window's largest.
+//     (The LoG is evaluated only where a candidate or its partner can lie;
+//     internal::CorrelateReplicated, internal::SobelSquaredMagnitude.)
 //  3. Zernike refinement (zernike.h) of each candidate, with the coarse
 //     circle's curvature when correct_edge_curvature is set; rejected when the
 //     refinement fails (mask outside, saturated pixels in the mask, |l| out
@@ -40,6 +42,8 @@
 #define LIMBNAV_IP_WINDOWS_CYCLE_H_
 
 #include <Eigen/Core>
+#include <cstdint>
+#include <opencv2/core.hpp>
 #include <vector>
 
 #include "limbnav/camera/camera_model.h"
@@ -126,6 +130,32 @@ WindowsCycleResult RunWindowsCycle(const std::vector<Window>& windows,
 namespace internal {
 // Zero-sum sampled LoG kernel of the given sigma, (2 ceil(3 sigma) + 1)^2.
 cv::Mat LogKernel(double sigma_px);
+
+// Correlation of a rows x cols image (row-major) with a square odd-sized
+// CV_64FC1 kernel centred on each pixel, borders replicated, computed only
+// at rows [r0, r1) x columns [c0, c1) of `out` (row-major, rows x cols;
+// other entries untouched):
+//   out(r, c) = sum_{i, j} K(i, j) f(clamp(r + i - h), clamp(c + j - h)),
+// h = kernel size / 2, summed over (i, j) in row-major order from 0 (the
+// order of cv::filter2D's direct path).
+void CorrelateReplicated(const double* image,
+                         int rows,
+                         int cols,
+                         const cv::Mat& kernel,
+                         int r0,
+                         int r1,
+                         int c0,
+                         int c1,
+                         double* out);
+
+// Squared gradient magnitude gu^2 + gv^2 of the 3 x 3 Sobel operator
+// (gu: [1 2 1]^T x [-1 0 1], gv its transpose; cv::Sobel with ksize 3),
+// borders replicated, of a rows x cols 16-bit image (row-major). Integer
+// arithmetic: exact.
+void SobelSquaredMagnitude(const uint16_t* pixels,
+                           int rows,
+                           int cols,
+                           int64_t* out);
 }  // namespace internal
 
 }  // namespace limbnav

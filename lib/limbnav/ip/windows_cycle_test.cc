@@ -3,8 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numbers>
+#include <opencv2/imgproc.hpp>
+#include <set>
+#include <utility>
+#include <vector>
 
 #include "limbnav/ip/ip_synthetic_test_util.h"
 #include "limbnav/ip/light.h"
@@ -274,6 +279,141 @@ TEST(WindowsCycle, LogKernelIsZeroSumAndNegativeAtCentre) {
   EXPECT_NEAR(cv::sum(k)[0], 0.0, 1e-15);
   EXPECT_LT(k.at<double>(3, 3), 0.0);
   EXPECT_GT(k.at<double>(3, 0), 0.0);
+}
+
+// The hand-written filters against OpenCV's (an independent
+// implementation): the LoG correlation to rounding, on the full image and
+// on a sub-range (entries outside it untouched); the Sobel magnitude
+// exactly (integer data).
+TEST(WindowsCycleFilters, MatchOpenCv) {
+  Rng rng(7);
+  const cv::Mat kernel = internal::LogKernel(1.0);
+  for (const auto& [rows, cols] : {std::pair{15, 15}, std::pair{9, 13}}) {
+    std::vector<uint16_t> pixels(rows * cols);
+    cv::Mat image(rows, cols, CV_64FC1);
+    for (int r = 0; r < rows; ++r) {
+      for (int c = 0; c < cols; ++c) {
+        pixels[r * cols + c] = static_cast<uint16_t>(4095 * Uniform01(&rng));
+        image.at<double>(r, c) = pixels[r * cols + c];
+      }
+    }
+    cv::Mat reference;
+    cv::filter2D(image,
+                 reference,
+                 CV_64F,
+                 kernel,
+                 cv::Point(-1, -1),
+                 0.0,
+                 cv::BORDER_REPLICATE);
+    std::vector<double> out(rows * cols, -12345.0);
+    internal::CorrelateReplicated(
+        image.ptr<double>(0), rows, cols, kernel, 0, rows, 0, cols, out.data());
+    for (int r = 0; r < rows; ++r) {
+      for (int c = 0; c < cols; ++c) {
+        EXPECT_NEAR(out[r * cols + c], reference.at<double>(r, c), 1e-10)
+            << r << ", " << c;
+      }
+    }
+    std::vector<double> part(rows * cols, -12345.0);
+    internal::CorrelateReplicated(image.ptr<double>(0),
+                                  rows,
+                                  cols,
+                                  kernel,
+                                  2,
+                                  rows - 1,
+                                  1,
+                                  cols - 3,
+                                  part.data());
+    for (int r = 0; r < rows; ++r) {
+      for (int c = 0; c < cols; ++c) {
+        const bool inside = r >= 2 && r < rows - 1 && c >= 1 && c < cols - 3;
+        EXPECT_EQ(part[r * cols + c], inside ? out[r * cols + c] : -12345.0);
+      }
+    }
+    cv::Mat gu, gv;
+    cv::Sobel(image, gu, CV_64F, 1, 0, 3, 1.0, 0.0, cv::BORDER_REPLICATE);
+    cv::Sobel(image, gv, CV_64F, 0, 1, 3, 1.0, 0.0, cv::BORDER_REPLICATE);
+    std::vector<int64_t> g2(rows * cols);
+    internal::SobelSquaredMagnitude(pixels.data(), rows, cols, g2.data());
+    for (int r = 0; r < rows; ++r) {
+      for (int c = 0; c < cols; ++c) {
+        const double u = gu.at<double>(r, c), v = gv.at<double>(r, c);
+        EXPECT_EQ(static_cast<double>(g2[r * cols + c]), u * u + v * v);
+      }
+    }
+  }
+}
+
+// Zero-crossing candidates of each window against a direct search over the
+// whole window with OpenCV's filters (LoG everywhere, Sobel, magnitude):
+// restricting the LoG to the mask's reach must not change them.
+TEST(WindowsCycle, CandidatesMatchAWholeWindowOpenCvSearch) {
+  const CameraModel camera = TestCamera();
+  for (int mask : {3, 5, 7}) {
+    for (uint64_t seed : {1u, 2u}) {
+      const SyntheticMoon moon = MakeMoon(20.0, seed);
+      const CoarseLimb coarse{
+          PixelCircle{moon.center + Eigen::Vector2d(0.6, -0.4),
+                      moon.radius + 0.8},
+          false};
+      WindowsCycleOptions options =
+          LimbExtractionOptions::DefaultOptions().windows;
+      options.zernike.mask_size = mask;
+      const WindowPlan plan =
+          PlaceLimbWindows(coarse, moon.alpha, camera, options);
+      ASSERT_EQ(plan.status, LimbStatus::kOk);
+      const cv::Mat kernel = internal::LogKernel(options.log_sigma_px);
+      int total = 0;
+      for (const Window& window : ReadPlan(plan, moon.image)) {
+        const int w = window.size, half = mask / 2;
+        cv::Mat image(w, w, CV_64FC1);
+        for (int r = 0; r < w; ++r) {
+          for (int c = 0; c < w; ++c) image.at<double>(r, c) = window.at(r, c);
+        }
+        cv::Mat log, gu, gv, grad;
+        cv::filter2D(image,
+                     log,
+                     CV_64F,
+                     kernel,
+                     cv::Point(-1, -1),
+                     0.0,
+                     cv::BORDER_REPLICATE);
+        cv::Sobel(image, gu, CV_64F, 1, 0, 3, 1.0, 0.0, cv::BORDER_REPLICATE);
+        cv::Sobel(image, gv, CV_64F, 0, 1, 3, 1.0, 0.0, cv::BORDER_REPLICATE);
+        cv::magnitude(gu, gv, grad);
+        double grad_max = 0.0;
+        cv::minMaxLoc(grad, nullptr, &grad_max);
+        std::set<std::pair<int, int>> expected;
+        for (int r = 0; r < w; ++r) {
+          for (int c = 0; c < w; ++c) {
+            for (const auto& [r1, c1] :
+                 {std::pair{r, c + 1}, std::pair{r + 1, c}}) {
+              if (r1 >= w || c1 >= w) continue;
+              const double a = log.at<double>(r, c), b = log.at<double>(r1, c1);
+              if (!(a * b < 0.0)) continue;
+              const bool first = std::abs(a) <= std::abs(b);
+              const int rr = first ? r : r1, cc = first ? c : c1;
+              if (rr < half || cc < half || rr >= w - half || cc >= w - half) {
+                continue;
+              }
+              if (grad.at<double>(rr, cc) <
+                  options.min_gradient_fraction * grad_max) {
+                continue;
+              }
+              expected.emplace(rr, cc);
+            }
+          }
+        }
+        const WindowsCycleResult one =
+            RunWindowsCycle({window}, coarse, camera, options);
+        EXPECT_EQ(one.n_candidates, static_cast<int>(expected.size()))
+            << "mask " << mask << " window at " << window.row0 << ", "
+            << window.col0;
+        total += one.n_candidates;
+      }
+      EXPECT_GT(total, 50);
+    }
+  }
 }
 
 TEST(WindowsCycle, OptionsCheck) {

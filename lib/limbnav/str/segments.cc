@@ -1,14 +1,83 @@
 #include "limbnav/str/segments.h"
 
+#include <bit>
 #include <cstdint>
 #include <limits>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "limbnav/util/error.h"
 
 namespace limbnav {
 namespace {
 
-// Scans one image of pixel type T in readout order.
+// Index of the first pixel of pixels[col, cols) above the threshold, or
+// cols; and of the first at or below it. Scalar versions (any pixel type).
+template <typename T>
+int NextAbove(const T* pixels, int col, int cols, int threshold) {
+  while (col < cols && static_cast<int>(pixels[col]) <= threshold) ++col;
+  return col;
+}
+template <typename T>
+int NextAtOrBelow(const T* pixels, int col, int cols, int threshold) {
+  while (col<cols&& static_cast<int>(pixels[col])> threshold) ++col;
+  return col;
+}
+
+#if defined(__SSE2__)
+// 16-bit pixels, eight at a time: the unsigned saturating difference
+// pixel - threshold is non-zero exactly where pixel > threshold. The result
+// is the scalar one (same comparison, first index found).
+int AboveMask16(const uint16_t* pixels, int col, __m128i threshold) {
+  const __m128i v =
+      _mm_loadu_si128(reinterpret_cast<const __m128i*>(pixels + col));
+  const __m128i at_or_below =
+      _mm_cmpeq_epi16(_mm_subs_epu16(v, threshold), _mm_setzero_si128());
+  // Two mask bits per pixel; set bits mark pixels above the threshold.
+  return ~_mm_movemask_epi8(at_or_below) & 0xFFFF;
+}
+
+template <>
+int NextAbove<uint16_t>(const uint16_t* pixels,
+                        int col,
+                        int cols,
+                        int threshold) {
+  if (threshold >= 65535) return cols;  // no 16-bit value is above
+  const __m128i t = _mm_set1_epi16(static_cast<int16_t>(threshold));
+  for (; col + 8 <= cols; col += 8) {
+    const int above = AboveMask16(pixels, col, t);
+    if (above != 0) {
+      return col + std::countr_zero(static_cast<unsigned>(above)) / 2;
+    }
+  }
+  while (col < cols && static_cast<int>(pixels[col]) <= threshold) ++col;
+  return col;
+}
+
+template <>
+int NextAtOrBelow<uint16_t>(const uint16_t* pixels,
+                            int col,
+                            int cols,
+                            int threshold) {
+  if (threshold >= 65535) return col;  // every value is at or below
+  const __m128i t = _mm_set1_epi16(static_cast<int16_t>(threshold));
+  for (; col + 8 <= cols; col += 8) {
+    const int below = ~AboveMask16(pixels, col, t) & 0xFFFF;
+    if (below != 0) {
+      return col + std::countr_zero(static_cast<unsigned>(below)) / 2;
+    }
+  }
+  while (col<cols&& static_cast<int>(pixels[col])> threshold) ++col;
+  return col;
+}
+#endif
+
+// Scans one image of pixel type T in readout order. Runs are found with
+// the two searches above; a run's sum is accumulated in integers (exact:
+// the same value as a sum in doubles, every partial sum being an integer
+// below 2^53).
 template <typename T>
 SegmentSet ScanRuns(const cv::Mat& image, const SegmentOptions& options) {
   SegmentSet result;
@@ -17,21 +86,16 @@ SegmentSet ScanRuns(const cv::Mat& image, const SegmentOptions& options) {
                            ? static_cast<size_t>(options.max_segments)
                            : std::numeric_limits<size_t>::max();
   const int threshold = options.threshold_dn;
+  const int cols = image.cols;
   int found = 0;
   for (int row = 0; row < image.rows; ++row) {
     const T* pixels = image.ptr<T>(row);
     int col = 0;
-    while (col < image.cols) {
-      if (static_cast<int>(pixels[col]) <= threshold) {
-        ++col;
-        continue;
-      }
+    while (true) {
+      col = NextAbove(pixels, col, cols, threshold);
+      if (col >= cols) break;
       const int start = col;
-      double sum = 0.0;
-      while (col<image.cols&& static_cast<int>(pixels[col])> threshold) {
-        sum += static_cast<double>(pixels[col]);
-        ++col;
-      }
+      col = NextAtOrBelow(pixels, col, cols, threshold);
       const int length = col - start;
       if (length < options.min_length) continue;
       ++found;
@@ -40,7 +104,11 @@ SegmentSet ScanRuns(const cv::Mat& image, const SegmentOptions& options) {
         segment.row = row;
         segment.col_start = start;
         segment.length = length;
-        segment.sum = options.with_sum ? sum : 0.0;
+        if (options.with_sum) {
+          uint64_t sum = 0;
+          for (int c = start; c < col; ++c) sum += pixels[c];
+          segment.sum = static_cast<double>(sum);
+        }
         result.segments.push_back(segment);
       }
     }

@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <vector>
 
 #include "limbnav/util/error.h"
 #include "limbnav/util/random.h"
@@ -130,6 +132,76 @@ TEST(ExtractSegments, MinLengthDropsShortRuns) {
   EXPECT_EQ(longer.segments.size(), expected);
   EXPECT_LT(longer.segments.size(), all.segments.size());
   for (const Segment& s : longer.segments) EXPECT_GE(s.length, 3);
+}
+
+// Independent reference for the block scan: a plain pixel-by-pixel run
+// finder over the image, in double sums.
+std::vector<Segment> NaiveRuns(const cv::Mat& image, int threshold) {
+  std::vector<Segment> runs;
+  for (int r = 0; r < image.rows; ++r) {
+    int start = -1;
+    double sum = 0.0;
+    for (int c = 0; c <= image.cols; ++c) {
+      const bool above = c < image.cols && image.at<uint16_t>(r, c) > threshold;
+      if (above) {
+        if (start < 0) start = c, sum = 0.0;
+        sum += image.at<uint16_t>(r, c);
+      } else if (start >= 0) {
+        runs.push_back({r, start, c - start, sum});
+        start = -1;
+      }
+    }
+  }
+  return runs;
+}
+
+// Rows of every width from 1 to 40 (the 8-pixel blocks and their tails),
+// values at, just above and just below the threshold, thresholds 0, 65534
+// and 65535, and a sub-image whose rows are not contiguous or aligned.
+TEST(ExtractSegments, BlockScanMatchesPixelByPixelScan) {
+  Rng rng(42);
+  for (int width = 1; width <= 40; ++width) {
+    for (int threshold : {0, 1, 160, 40000, 65534, 65535}) {
+      cv::Mat image(5, width, CV_16UC1);
+      for (int r = 0; r < image.rows; ++r) {
+        for (int c = 0; c < width; ++c) {
+          const double u = Uniform01(&rng);
+          int value = u < 0.3   ? threshold
+                      : u < 0.5 ? threshold + 1
+                      : u < 0.7 ? threshold - 1
+                                : static_cast<int>(65536 * Uniform01(&rng));
+          image.at<uint16_t>(r, c) =
+              static_cast<uint16_t>(std::clamp(value, 0, 65535));
+        }
+      }
+      SegmentOptions options;
+      options.threshold_dn = threshold;
+      const std::vector<Segment> expected = NaiveRuns(image, threshold);
+      const SegmentSet set = ExtractSegments(image, options);
+      ASSERT_EQ(set.segments.size(), expected.size())
+          << "width " << width << " threshold " << threshold;
+      for (size_t i = 0; i < expected.size(); ++i) {
+        EXPECT_EQ(set.segments[i].row, expected[i].row);
+        EXPECT_EQ(set.segments[i].col_start, expected[i].col_start);
+        EXPECT_EQ(set.segments[i].length, expected[i].length);
+        EXPECT_EQ(set.segments[i].sum, expected[i].sum);
+      }
+    }
+  }
+  const cv::Mat big = StarField(7, 200, 50, 40);
+  const cv::Mat roi = big(cv::Rect(3, 5, 101, 40));  // odd offset and width
+  ASSERT_FALSE(roi.isContinuous());
+  SegmentOptions options;
+  options.threshold_dn = 160;
+  const std::vector<Segment> expected = NaiveRuns(roi, 160);
+  const SegmentSet set = ExtractSegments(roi, options);
+  ASSERT_EQ(set.segments.size(), expected.size());
+  ASSERT_GT(expected.size(), 10u);
+  for (size_t i = 0; i < expected.size(); ++i) {
+    EXPECT_EQ(set.segments[i].col_start, expected[i].col_start);
+    EXPECT_EQ(set.segments[i].length, expected[i].length);
+    EXPECT_EQ(set.segments[i].sum, expected[i].sum);
+  }
 }
 
 TEST(ExtractSegments, EightBitImagesAndBadInput) {
