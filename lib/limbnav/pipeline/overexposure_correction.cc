@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include "limbnav/util/error.h"
 
@@ -624,6 +625,17 @@ OverexposureCorrection CorrectOverexposedLimb(
   auto evaluate = [&](const PixelCircle& hypothesis,
                       PixelCircle* refit,
                       std::string* failure) {
+    // The model integrates the whole disk (cost and memory grow with the
+    // radius squared): a circle larger than the detector is no Moon the
+    // STR can image whole, and at long exposures a runaway fit gets there.
+    const double max_radius_px = 2.0 * std::hypot(camera.width_px, camera.height_px);
+    if (!(hypothesis.radius_px <= max_radius_px)) {
+      std::ostringstream os;
+      os << "limb circle of " << hypothesis.radius_px
+         << " px radius, beyond twice the detector diagonal";
+      *failure = os.str();
+      return false;
+    }
     const LimbSpreadModel model(calibration, camera, scene, hypothesis);
     ShiftProfile profile;
     for (int k = 0; k < n_angles; ++k) {
