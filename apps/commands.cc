@@ -9,6 +9,7 @@ int DesignArcMain();
 int FilterMain();
 int LocateMain();
 int ProcessMain();
+int MonteCarloMain();
 
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
@@ -33,6 +34,13 @@ const std::vector<Command>& Commands() {
        "apps/filter.cc",
        &FilterMain,
        "dataset,images,config"},
+      {"montecarlo",
+       "Monte Carlo campaign of the image chain over a processed dataset "
+       "(Table 1 draws, re-estimation, EKF): summary.json, epochs.csv",
+       "apps/montecarlo.cc",
+       &MonteCarloMain,
+       "dataset,images,config,threads,edge_sigma_px,covariance_from_points,"
+       "correct_topography,exposure_sweep"},
       {"locate",
        "Moon position and covariance from limb points in pixels (JSON)",
        "apps/locate.cc",

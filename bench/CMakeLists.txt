@@ -5,3 +5,4 @@ limbnav_add_bench(NAME chain_bench SRCS chain_bench.cc DEPS pipeline sim io astr
 # The default chain's shape model (LDEM) when LIMBNAV_DATASETS is unset.
 target_compile_definitions(chain_bench PRIVATE
   LIMBNAV_BENCH_DATASETS_DIR="${LIMBNAV_DATASETS_DIR}")
+limbnav_add_bench(NAME mc_bench SRCS mc_bench.cc DEPS mc)

@@ -186,3 +186,45 @@ TEST(Cli, LocateGivesJsonAndNamesTheBadLine) {
 
 }  // namespace
 }  // namespace limbnav
+
+namespace limbnav {
+namespace {
+
+// `limbnav montecarlo` before `limbnav process`: one line naming the
+// missing limb_points directory and the stage to run; bad run counts and
+// unknown error sources are refused before anything is read.
+TEST(Cli, MonteCarloNeedsTheProcessStageAndValidRuns) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("limbnav_cli_mc_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const CommandResult missing = RunLimbnav(
+      "montecarlo --quiet --dataset " + dir.string() + " --images overexposed");
+  EXPECT_EQ(missing.exit_code, 2) << missing.out;
+  EXPECT_NE(
+      missing.out.find(
+          (dir / "results" / "overexposed-default" / "limb_points").string()),
+      std::string::npos)
+      << missing.out;
+  EXPECT_NE(missing.out.find("limbnav process"), std::string::npos)
+      << missing.out;
+  EXPECT_EQ(std::count(missing.out.begin(), missing.out.end(), '\n'), 1)
+      << missing.out;
+  EXPECT_EQ(missing.out.rfind("limbnav montecarlo: error: ", 0), 0u)
+      << missing.out;
+
+  const CommandResult zero =
+      RunLimbnav("montecarlo --runs 0 --dataset " + dir.string());
+  EXPECT_EQ(zero.exit_code, 2) << zero.out;
+  EXPECT_NE(zero.out.find("--runs"), std::string::npos) << zero.out;
+
+  const CommandResult unknown =
+      RunLimbnav("montecarlo --sources_off attitude,stray_light --dataset " +
+                 dir.string());
+  EXPECT_EQ(unknown.exit_code, 2) << unknown.out;
+  EXPECT_NE(unknown.out.find("stray_light"), std::string::npos) << unknown.out;
+  EXPECT_FALSE(std::filesystem::exists(dir / "results")) << dir;
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace limbnav

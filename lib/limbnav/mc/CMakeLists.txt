@@ -1,10 +1,16 @@
-# mc <- filter, io, util (DESIGN.md "Layout" lists batch too: nothing here
-# calls it yet).
+# mc <- filter, pipeline, sim, io, util (DESIGN.md "Layout" lists filter,
+# batch, io: nothing here calls batch yet; the image-chain campaign re-runs
+# the pipeline's estimate per run, and its exposure sweep renders images with
+# sim and runs the process stage).
 limbnav_add_library(NAME mc
   SRCS run_result.cc statistics.cc campaign.cc synthetic_campaign.cc
-  DEPS filter io util Threads::Threads)
+       image_campaign.cc
+  DEPS filter pipeline sim io util Threads::Threads)
 limbnav_add_test(NAME mc_test
   SRCS run_result_test.cc statistics_test.cc campaign_test.cc
+  DEPS mc)
+limbnav_add_test(NAME image_campaign_test
+  SRCS image_campaign_test.cc
   DEPS mc)
 
 # The MPI campaign runner (mpirun -np N: rank r runs i = r, r + N, ...;

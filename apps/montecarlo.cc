@@ -1,0 +1,186 @@
+// limbnav montecarlo: the image chain's Monte Carlo campaign on a processed
+// dataset (DIR/results/<set>-<config>/limb_points -> mc/summary.json,
+// mc/epochs.csv), its error budget (--sources_off) and the exposure-time
+// sweep (--exposure_sweep). See lib/limbnav/mc/image_campaign.h and
+// docs/mc.md.
+#include <gflags/gflags.h>
+
+#include <cstdlib>
+#include <functional>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "apps/command.h"
+#include "apps/common_flags.h"
+#include "limbnav/mc/image_campaign.h"
+#include "limbnav/sim/scenario.h"
+#include "limbnav/util/error.h"
+#ifdef LIMBNAV_WITH_MPI
+#include "limbnav/mc/mc_mpi.h"
+#endif
+
+DECLARE_string(dataset);
+DECLARE_string(images);
+DECLARE_string(config);
+DECLARE_int32(threads);
+DECLARE_double(edge_sigma_px);
+DECLARE_bool(exposure_sweep);
+DECLARE_string(covariance_from_points);
+DECLARE_int32(correct_topography);
+
+DEFINE_int32(runs, 500, "Monte Carlo runs (the study: 500).");
+DEFINE_uint64(seed,
+              1,
+              "Campaign seed: run i draws its Table 1 perturbation from "
+              "(seed, i).");
+DEFINE_string(sources_off,
+              "",
+              "Error budget: Table 1 sources switched off, comma separated: "
+              "attitude, misalignment, focal, centre, distortion, "
+              "initial_state, image_noise (measurements replaced by the true "
+              "moon_in_cam). Default out: mc-no-<sources>.");
+DEFINE_string(exposure_sweep_ms,
+              "",
+              "Exposure-time sweep [ms], e.g. 10,20,50,100,200 (also written "
+              "`--exposure_sweep 10,20,50`; `--exposure_sweep` alone uses the "
+              "scenario's imaging.overexposed.exposure_sweep_ms): render "
+              "images/overexposed_<E>ms if missing, process them with the "
+              "over-exposed pipeline, run a campaign on each and write "
+              "results/exposure_sweep-<config>.{md,csv}.");
+DEFINE_double(window_start_h,
+              12.0,
+              "Start of the statistics window [h] (the study: after 12 h).");
+
+namespace limbnav {
+namespace {
+
+bool LooksLikeNumberList(const std::string& text) {
+  return !text.empty() &&
+         text.find_first_not_of("0123456789.,") == std::string::npos;
+}
+
+std::vector<double> ParseExposureList(const std::string& text) {
+  std::vector<double> values;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    char* end = nullptr;
+    const double value = std::strtod(item.c_str(), &end);
+    LIMBNAV_REQUIRE(
+        !item.empty() && *end == '\0' && value > 0.0,
+        "--exposure_sweep: '" << item << "' is not an exposure in ms");
+    values.push_back(value);
+  }
+  LIMBNAV_REQUIRE(!values.empty(), "--exposure_sweep: no exposures");
+  return values;
+}
+
+// True when this process was started by mpirun (OpenMPI, or a PMI
+// launcher).
+[[maybe_unused]] bool LaunchedByMpirun() {
+  return std::getenv("OMPI_COMM_WORLD_SIZE") != nullptr ||
+         std::getenv("PMI_SIZE") != nullptr ||
+         std::getenv("PMIX_RANK") != nullptr;
+}
+
+}  // namespace
+
+int MonteCarloMain() {
+  // `--exposure_sweep 10,50`: the bool flag leaves the list positional.
+  std::string sweep_list = FLAGS_exposure_sweep_ms;
+  const std::vector<std::string>& positional = PositionalArgs();
+  if (FLAGS_exposure_sweep && sweep_list.empty() && positional.size() == 1 &&
+      LooksLikeNumberList(positional.front())) {
+    sweep_list = positional.front();
+  } else {
+    RequireNoPositionalArgs("montecarlo");
+  }
+  const bool sweep = FLAGS_exposure_sweep || !sweep_list.empty();
+  LIMBNAV_REQUIRE(FLAGS_runs >= 1, "--runs: must be >= 1, got " << FLAGS_runs);
+  LIMBNAV_REQUIRE(!FLAGS_dataset.empty(),
+                  "--dataset: a dataset directory is required");
+  LIMBNAV_REQUIRE(FLAGS_threads >= 0,
+                  "--threads: must be >= 0, got " << FLAGS_threads);
+  LIMBNAV_REQUIRE(!(sweep && !FLAGS_out.empty()),
+                  "--out: not used with --exposure_sweep (each exposure "
+                  "writes DIR/results/overexposed_<E>ms-<config>/mc)");
+
+  ImageMonteCarloOptions options;
+  options.input.dataset_dir = FLAGS_dataset;
+  options.input.images = FLAGS_images;
+  options.input.config = FLAGS_config;
+  options.input.correct_topography = FLAGS_correct_topography;
+  options.out_dir = FLAGS_out;
+  options.runs = FLAGS_runs;
+  options.seed = FLAGS_seed;
+  options.threads = FLAGS_threads;
+  options.edge_sigma_px = FLAGS_edge_sigma_px;
+  LIMBNAV_REQUIRE(FLAGS_covariance_from_points == "yes" ||
+                      FLAGS_covariance_from_points == "no" ||
+                      FLAGS_covariance_from_points == "auto",
+                  "--covariance_from_points: expected yes, no or auto, got '"
+                      << FLAGS_covariance_from_points << "'");
+  options.covariance_from_points =
+      FLAGS_covariance_from_points == "auto"
+          ? -1
+          : (FLAGS_covariance_from_points == "yes" ? 1 : 0);
+  options.sources = ImageErrorSources::WithOff(FLAGS_sources_off);
+  options.window_start_h = FLAGS_window_start_h;
+  options.progress = !FLAGS_quiet;
+
+  std::function<CampaignSummary(const CampaignOptions&, const RunFunction&)>
+      runner = RunCampaign;
+  bool print = true;
+#ifdef LIMBNAV_WITH_MPI
+  std::unique_ptr<MpiSession> mpi;
+  if (LaunchedByMpirun()) {
+    LIMBNAV_REQUIRE(!sweep,
+                    "--exposure_sweep: not available under mpirun (run the "
+                    "sweep without it; each campaign then uses --threads)");
+    mpi = std::make_unique<MpiSession>(nullptr, nullptr);
+    runner = RunCampaignMpi;
+    print = mpi->rank() == 0;
+    options.progress = options.progress && print;
+  }
+#endif
+
+  if (!sweep) {
+    options.Check();
+    const PreparedImageCampaign prepared = PrepareImageCampaign(options);
+    const CampaignSummary summary = runner(prepared.campaign, prepared.run);
+    if (print) {
+      std::cout << FormatImageCampaignSummary(summary, prepared.campaign);
+    }
+    return 0;
+  }
+
+  ExposureSweepOptions sweep_options;
+  sweep_options.campaign = options;
+  if (!sweep_list.empty()) {
+    sweep_options.exposures_ms = ParseExposureList(sweep_list);
+  } else {
+    const std::string scenario = FLAGS_dataset + "/scenario.yaml";
+    sweep_options.exposures_ms =
+        LoadScenarioFile(scenario).imaging.exposure_sweep_ms;
+    LIMBNAV_REQUIRE(!sweep_options.exposures_ms.empty(),
+                    scenario << ": imaging.overexposed.exposure_sweep_ms is "
+                                "empty; give the exposures "
+                                "(--exposure_sweep 10,20,50)");
+  }
+  sweep_options.runner = runner;
+  sweep_options.on_campaign = [](double exposure_ms,
+                                 const CampaignSummary& summary,
+                                 const CampaignOptions& campaign) {
+    std::cout << "exposure " << exposure_ms
+              << " ms: " << FormatImageCampaignSummary(summary, campaign);
+  };
+  const ExposureSweepSummary s = RunExposureSweep(sweep_options);
+  std::cout << "exposure sweep: " << s.rows.size() << " exposures -> "
+            << s.table_md.string() << ", " << s.table_csv.string() << "\n";
+  return 0;
+}
+
+}  // namespace limbnav

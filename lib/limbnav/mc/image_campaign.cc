@@ -1,0 +1,914 @@
+#include "limbnav/mc/image_campaign.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "limbnav/astro/frames.h"
+#include "limbnav/io/csv.h"
+#include "limbnav/mc/run_result.h"
+#include "limbnav/opnav/locate.h"
+#include "limbnav/pipeline/measurements_io.h"
+#include "limbnav/pipeline/process.h"
+#include "limbnav/sim/imaging.h"
+#include "limbnav/sim/scenario.h"
+#include "limbnav/util/error.h"
+#include "limbnav/util/file.h"
+
+namespace limbnav {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string FrameFileName(int frame, const char* extension) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "%04d%s", frame, extension);
+  return name;
+}
+
+// Appends the bytes of trivially copyable values (content hash input).
+template <typename T>
+void AppendBytes(const T& value, std::string* out) {
+  const char* p = reinterpret_cast<const char*>(&value);
+  out->append(p, p + sizeof(T));
+}
+
+void AppendCamera(const CameraModel& c, std::string* out) {
+  for (double v : {c.fx_px,
+                   c.fy_px,
+                   c.skew_px,
+                   c.cx_px,
+                   c.cy_px,
+                   c.k1,
+                   c.k2,
+                   c.k3,
+                   c.p1,
+                   c.p2}) {
+    AppendBytes(v, out);
+  }
+  AppendBytes(c.width_px, out);
+  AppendBytes(c.height_px, out);
+}
+
+bool IsSweepSetName(const std::string& name) {
+  static const std::regex pattern("overexposed_[0-9]+(\\.[0-9]+)?ms");
+  return std::regex_match(name, pattern);
+}
+
+// The table of source names: canonical name, aliases, the flag.
+struct SourceName {
+  const char* canonical;
+  std::vector<const char*> aliases;
+  bool ImageErrorSources::*flag;
+};
+
+const std::vector<SourceName>& SourceNames() {
+  static const std::vector<SourceName> names = {
+      {"attitude", {"attitude_knowledge"}, &ImageErrorSources::attitude},
+      {"misalignment", {}, &ImageErrorSources::misalignment},
+      {"focal", {"focal_length"}, &ImageErrorSources::focal_length},
+      {"centre",
+       {"center", "principal_point", "optical_centre"},
+       &ImageErrorSources::principal_point},
+      {"distortion", {"radial_distortion"}, &ImageErrorSources::distortion},
+      {"initial_state", {"initial"}, &ImageErrorSources::initial_state},
+      {"image_noise", {"image"}, &ImageErrorSources::image_noise},
+  };
+  return names;
+}
+
+// The statistics the tables and the paragraph print.
+std::string Axes(const Eigen::Vector3d& v, const char* format) {
+  char buffer[128];
+  std::snprintf(buffer, sizeof(buffer), format, v.x(), v.y(), v.z());
+  return buffer;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------
+// Error sources.
+
+ImageErrorSources ImageErrorSources::WithOff(const std::string& names) {
+  ImageErrorSources sources;
+  if (names.empty()) return sources;
+  std::stringstream in(names);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    item.erase(0, item.find_first_not_of(" \t"));
+    item.erase(item.find_last_not_of(" \t") + 1);
+    LIMBNAV_REQUIRE(!item.empty(),
+                    "sources_off: empty name in '" << names << "'");
+    bool found = false;
+    for (const SourceName& s : SourceNames()) {
+      bool match = item == s.canonical;
+      for (const char* alias : s.aliases) match = match || item == alias;
+      if (match) {
+        sources.*(s.flag) = false;
+        found = true;
+      }
+    }
+    LIMBNAV_REQUIRE(found,
+                    "sources_off: unknown source '"
+                        << item
+                        << "' (expected attitude, misalignment, focal, "
+                           "centre, distortion, initial_state, image_noise)");
+  }
+  return sources;
+}
+
+std::string ImageErrorSources::OffNames() const {
+  std::string out;
+  for (const SourceName& s : SourceNames()) {
+    if (this->*(s.flag)) continue;
+    if (!out.empty()) out += ",";
+    out += s.canonical;
+  }
+  return out;
+}
+
+UncertaintyModel ImageErrorSources::Apply(const UncertaintyModel& model) const {
+  UncertaintyModel m = model;
+  if (!attitude) m.attitude_knowledge_arcsec = 0.0;
+  if (!misalignment) m.misalignment_arcsec = 0.0;
+  if (!focal_length) m.focal_length_px = 0.0;
+  if (!principal_point) m.principal_point_px = 0.0;
+  if (!distortion) m.radial_distortion_fraction = 0.0;
+  if (!initial_state) {
+    m.initial_position_fraction = 0.0;
+    m.initial_velocity_fraction = 0.0;
+  }
+  return m;
+}
+
+// ---------------------------------------------------------------------------
+// Inputs.
+
+void ImageCampaignInput::Check() const {
+  LIMBNAV_REQUIRE(!dataset_dir.empty(),
+                  "montecarlo: the dataset directory is required");
+  LIMBNAV_REQUIRE(
+      images == "nominal" || images == "overexposed" || IsSweepSetName(images),
+      "montecarlo: images must be nominal, overexposed or "
+      "overexposed_<E>ms, got '"
+          << images << "'");
+  LIMBNAV_REQUIRE(
+      config == "paper" || config == "default",
+      "montecarlo: config must be paper or default, got '" << config << "'");
+  LIMBNAV_REQUIRE(
+      pipeline.empty() || pipeline == "nominal" || pipeline == "overexposed",
+      "montecarlo: pipeline must be nominal or overexposed, got '" << pipeline
+                                                                   << "'");
+  LIMBNAV_REQUIRE(correct_topography >= -1 && correct_topography <= 1,
+                  "montecarlo: correct_topography must be -1, 0 or 1, got "
+                      << correct_topography);
+}
+
+fs::path ImageCampaignInput::ResultsDir() const {
+  return results_dir.empty() ? dataset_dir / "results" / (images + "-" + config)
+                             : results_dir;
+}
+
+std::string ImageCampaignInput::Pipeline() const {
+  if (!pipeline.empty()) return pipeline;
+  return images == "nominal" ? "nominal" : "overexposed";
+}
+
+ImageCampaignData LoadImageCampaignData(const ImageCampaignInput& input) {
+  input.Check();
+  const fs::path results = input.ResultsDir();
+  const fs::path points_dir = results / "limb_points";
+  const std::string process_hint =
+      "run `limbnav process --dataset " + input.dataset_dir.string() +
+      " --images " + input.images + " --config " + input.config + "` first";
+  LIMBNAV_REQUIRE(fs::is_directory(points_dir),
+                  points_dir.string() << ": missing (the limb points of the "
+                                         "process stage); "
+                                      << process_hint);
+  const fs::path measurements_csv = results / "measurements.csv";
+  LIMBNAV_REQUIRE(fs::exists(measurements_csv),
+                  measurements_csv.string() << ": missing; " << process_hint);
+  const fs::path scenario_path = input.dataset_dir / "scenario.yaml";
+  LIMBNAV_REQUIRE(fs::exists(scenario_path),
+                  scenario_path.string()
+                      << ": missing (the true camera of the campaign)");
+
+  ImageCampaignData data;
+  data.name = input.images + "-" + input.config;
+  const fs::path frames_csv = input.dataset_dir / "frames.csv";
+  data.frames = ReadFramesCsv(frames_csv);
+  LIMBNAV_REQUIRE(!data.frames.empty(), frames_csv.string() << ": no frames");
+  for (const FrameRecord& f : data.frames) {
+    LIMBNAV_REQUIRE(f.has_truth,
+                    frames_csv.string()
+                        << ": frame " << f.frame
+                        << " has no truth columns (a Monte Carlo campaign "
+                           "needs them for its statistics)");
+  }
+  data.camera = LoadScenarioFile(scenario_path.string()).camera;
+  ProcessOptions process;
+  process.dataset_dir = input.dataset_dir;
+  process.set = input.Pipeline();
+  process.config = input.config;
+  process.pipeline = input.Pipeline();
+  process.correct_topography = input.correct_topography;
+  data.chain = LimbChainOptionsForDataset(process);
+
+  const int n = static_cast<int>(data.frames.size());
+  std::map<int, int> index_of_frame;
+  for (int k = 0; k < n; ++k) index_of_frame[data.frames[k].frame] = k;
+  data.chain_status.assign(n, "missing");
+  data.points_px.assign(n, {});
+  const std::vector<LimbMeasurementRow> rows =
+      ReadLimbMeasurementsCsv(measurements_csv);
+  for (const LimbMeasurementRow& row : rows) {
+    const auto it = index_of_frame.find(row.frame);
+    LIMBNAV_REQUIRE(it != index_of_frame.end(),
+                    measurements_csv.string()
+                        << ":" << row.line << ": frame " << row.frame
+                        << " is not in " << frames_csv.string());
+    const int k = it->second;
+    data.chain_status[k] = row.status;
+    if (!row.ok()) continue;
+    const fs::path points_path = points_dir / FrameFileName(row.frame, ".csv");
+    LIMBNAV_REQUIRE(fs::exists(points_path),
+                    points_path.string()
+                        << ": missing (frame " << row.frame
+                        << " is ok in measurements.csv); " << process_hint);
+    data.points_px[k] = ReadLimbPointsCsv(points_path).uv_px;
+    LIMBNAV_REQUIRE(!data.points_px[k].empty(),
+                    points_path.string() << ": no points");
+    ++data.frames_with_points;
+  }
+
+  // Content hash: what the runs read.
+  std::string bytes;
+  AppendCamera(data.camera, &bytes);
+  for (int k = 0; k < n; ++k) {
+    const FrameRecord& f = data.frames[k];
+    AppendBytes(f.frame, &bytes);
+    AppendBytes(f.t_s, &bytes);
+    for (double v : f.body_from_j2000.coeffs()) AppendBytes(v, &bytes);
+    for (double v : f.cam_from_body.coeffs()) AppendBytes(v, &bytes);
+    for (double v : f.truth.r_sc_j2000_km) AppendBytes(v, &bytes);
+    for (double v : f.truth.v_sc_j2000_kms) AppendBytes(v, &bytes);
+    for (double v : f.truth.moon_in_cam_km) AppendBytes(v, &bytes);
+    bytes += data.chain_status[k];
+    bytes += '\n';
+    for (const Eigen::Vector2d& p : data.points_px[k]) {
+      AppendBytes(p.x(), &bytes);
+      AppendBytes(p.y(), &bytes);
+    }
+  }
+  data.content_hash = Fnv1a64(bytes);
+  return data;
+}
+
+// ---------------------------------------------------------------------------
+// One frame.
+
+MeasurementRow ReestimateLimbFrame(
+    const std::vector<Eigen::Vector2d>& points_px,
+    const FrameRecord& known_frame,
+    const CameraModel& camera,
+    const LimbChainOptions& chain) {
+  LimbFrameResult result;
+  result.frame = known_frame.frame;
+  // The frame's geometry (attitude knowledge) orients the topography
+  // correction; without a shape model it is not needed.
+  EstimateFromLimbPoints(points_px,
+                         camera,
+                         chain,
+                         &result,
+                         chain.terrain != nullptr
+                             ? LimbFrameGeometryOf(known_frame)
+                             : LimbFrameGeometry{});
+  MeasurementRow row;
+  row.frame = known_frame.frame;
+  row.status = result.status;
+  row.n_edge_points = static_cast<int>(points_px.size());
+  row.n_inliers = result.n_points;
+  if (result.has_circle) {
+    row.center_u_px = result.circle.center_px.x();
+    row.center_v_px = result.circle.center_px.y();
+    row.radius_px = result.circle.radius_px;
+  }
+  row.time_us = result.timing.estimate_us;
+  row.sigma_px_est = result.sigma_px_est;
+  if (row.status == "ok") {
+    if (result.moon_in_cam_km.allFinite() && result.cov_km2.allFinite()) {
+      row.moon_in_cam_km = result.moon_in_cam_km;
+      row.cov_km2 = result.cov_km2;
+    } else {
+      row.status = "nonfinite_estimate";
+    }
+  }
+  return row;
+}
+
+// ---------------------------------------------------------------------------
+// Runs.
+
+void ImageCampaignSetup::Check() const {
+  LIMBNAV_REQUIRE(data != nullptr, "image campaign: no data");
+  LIMBNAV_REQUIRE(!data->frames.empty(), "image campaign: no frames");
+  LIMBNAV_REQUIRE(data->points_px.size() == data->frames.size() &&
+                      data->chain_status.size() == data->frames.size(),
+                  "image campaign: " << data->points_px.size()
+                                     << " point sets for "
+                                     << data->frames.size() << " frames");
+  for (const FrameRecord& f : data->frames) {
+    LIMBNAV_REQUIRE(f.has_truth,
+                    "image campaign: frame " << f.frame << " has no truth");
+  }
+  data->camera.Check();
+  data->chain.Check();
+  filter.Check();
+}
+
+std::string ImageCampaignSetup::Describe() const {
+  std::ostringstream os;
+  os.precision(17);
+  os << "image chain " << data->name << " frames=" << data->frames.size()
+     << " with_points=" << data->frames_with_points
+     << " inputs_fnv=" << data->content_hash
+     << "; chain windows=" << data->chain.use_windows
+     << " solver=" << static_cast<int>(data->chain.estimator.solver)
+     << " radius=" << data->chain.moon_radius_km
+     << " topography=" << (data->chain.terrain != nullptr)
+     << "; sources_off=" << sources.OffNames()
+     << " covariance_from_points=" << covariance_from_points
+     << "; filter acc=" << filter.acc_sigma_kms2 << "/" << filter.acc_tau_s
+     << " bias=" << filter.bias_sigma_km.transpose() << "/" << filter.bias_tau_s
+     << " edge=" << filter.edge_sigma_px
+     << " att=" << filter.attitude_sigma_arcsec
+     << " gate=" << filter.gate_enabled << "/" << filter.gate_probability
+     << " step=" << filter.max_step_s
+     << " p0=" << filter.initial_position_sigma_fraction << "/"
+     << filter.initial_velocity_sigma_fraction;
+  return os.str();
+}
+
+namespace {
+
+// What the runs share besides the data: built once per run function.
+struct ImageRunShared {
+  std::vector<NavEpoch> base_epochs;  // time and nominal attitude
+  std::shared_ptr<const BodyEnvironmentTable> table;
+  std::vector<Eigen::Vector3d> r_true_eclip_km;
+  std::vector<Eigen::Vector3d> v_true_eclip_kms;
+  std::vector<Eigen::Matrix3d> cam_from_eclip_true;
+  Eigen::Vector3d moon0_eclip_km = Eigen::Vector3d::Zero();
+  int rows_per_run = 0;
+};
+
+}  // namespace
+
+RunFunction MakeImageRunFunction(
+    std::shared_ptr<const ImageCampaignSetup> setup, int threads) {
+  setup->Check();
+  const ImageCampaignData& data = *setup->data;
+  auto shared = std::make_shared<ImageRunShared>();
+  shared->base_epochs = BuildNavEpochs(data.frames, {});
+  shared->table =
+      BuildNavEnvironmentTable(shared->base_epochs, setup->filter, threads);
+  const Eigen::Matrix3d& eclip_from_j2000 = EclipJ2000FromJ2000();
+  const int n = static_cast<int>(data.frames.size());
+  shared->r_true_eclip_km.resize(n);
+  shared->v_true_eclip_kms.resize(n);
+  shared->cam_from_eclip_true.resize(n);
+  for (int k = 0; k < n; ++k) {
+    const FrameTruthColumns& t = data.frames[k].truth;
+    shared->r_true_eclip_km[k] = eclip_from_j2000 * t.r_sc_j2000_km;
+    shared->v_true_eclip_kms[k] = eclip_from_j2000 * t.v_sc_j2000_kms;
+    shared->cam_from_eclip_true[k] = shared->base_epochs[k].cam_from_eclip;
+    if (!data.points_px[k].empty() || data.chain_status[k] != "missing") {
+      ++shared->rows_per_run;
+    }
+  }
+  shared->moon0_eclip_km =
+      eclip_from_j2000 * data.frames.front().truth.r_moon_j2000_km;
+
+  return [setup, shared](int run_index, const Perturbation& p) {
+    const ImageCampaignData& d = *setup->data;
+    const int num_frames = static_cast<int>(d.frames.size());
+    const CameraModel camera = PerturbCamera(d.camera, p);
+    const std::vector<FrameRecord> known = PerturbFrames(d.frames, p);
+    std::vector<MeasurementRow> rows;
+    rows.reserve(shared->rows_per_run);
+    for (int k = 0; k < num_frames; ++k) {
+      if (!d.points_px[k].empty()) {
+        rows.push_back(
+            ReestimateLimbFrame(d.points_px[k], known[k], camera, d.chain));
+        MeasurementRow& row = rows.back();
+        if (setup->covariance_from_points && row.status == "ok") {
+          // As ScaleByEstimatedSigma (filter/nav_input.h) for the run's own
+          // re-estimate; a frame without a scatter estimate is not used.
+          const double s = row.sigma_px_est;
+          if (std::isfinite(s) && s > 0.0) {
+            row.cov_km2 *= s * s;
+          } else {
+            row.status = "no_sigma_estimate";
+          }
+        }
+        if (!setup->sources.image_noise && row.status == "ok") {
+          row.moon_in_cam_km = d.frames[k].truth.moon_in_cam_km;
+        }
+      } else if (d.chain_status[k] != "missing") {
+        MeasurementRow row;
+        row.frame = d.frames[k].frame;
+        row.status = d.chain_status[k];
+        rows.push_back(std::move(row));
+      }
+    }
+    std::vector<NavEpoch> epochs = shared->base_epochs;
+    for (int k = 0; k < num_frames; ++k) {
+      epochs[k].cam_from_eclip = CamFromEclip(known[k]);
+    }
+    AttachMeasurements(rows, d.name + " re-estimated", &epochs);
+    const NavInitialState init = DrawInitialState(shared->r_true_eclip_km[0],
+                                                  shared->v_true_eclip_kms[0],
+                                                  shared->moon0_eclip_km,
+                                                  p,
+                                                  setup->filter);
+    const FilterRun run =
+        RunNavFilter(epochs, init, setup->filter, shared->table);
+    return EvaluateFilterRun(run_index,
+                             run,
+                             shared->r_true_eclip_km,
+                             shared->v_true_eclip_kms,
+                             shared->cam_from_eclip_true);
+  };
+}
+
+// ---------------------------------------------------------------------------
+// The command's campaign.
+
+void ImageMonteCarloOptions::Check() const {
+  input.Check();
+  LIMBNAV_REQUIRE(runs >= 1, "montecarlo: runs = " << runs << " must be >= 1");
+  LIMBNAV_REQUIRE(std::isfinite(edge_sigma_px),
+                  "montecarlo: edge_sigma_px must be finite");
+  LIMBNAV_REQUIRE(
+      std::isfinite(window_start_h) && window_start_h >= 0.0,
+      "montecarlo: window_start_h = " << window_start_h << " must be >= 0");
+  LIMBNAV_REQUIRE(
+      max_new_runs >= 0,
+      "montecarlo: max_new_runs = " << max_new_runs << " must be >= 0");
+  LIMBNAV_REQUIRE(covariance_from_points >= -1 && covariance_from_points <= 1,
+                  "montecarlo: covariance_from_points = "
+                      << covariance_from_points << " must be -1, 0 or 1");
+  uncertainty.Check();
+}
+
+bool ImageMonteCarloOptions::CovarianceFromPoints() const {
+  return covariance_from_points == 1 ||
+         (covariance_from_points == -1 && input.config == "default");
+}
+
+fs::path ImageMonteCarloOptions::OutDir() const {
+  if (!out_dir.empty()) return out_dir;
+  std::string name = "mc";
+  std::string off = sources.OffNames();
+  if (!off.empty()) {
+    std::replace(off.begin(), off.end(), ',', '-');
+    name += "-no-" + off;
+  }
+  return input.ResultsDir() / name;
+}
+
+PreparedImageCampaign PrepareImageCampaign(
+    const ImageMonteCarloOptions& options) {
+  options.Check();
+  auto data = std::make_shared<const ImageCampaignData>(
+      LoadImageCampaignData(options.input));
+  auto setup = std::make_shared<ImageCampaignSetup>();
+  setup->data = data;
+  setup->sources = options.sources;
+  setup->covariance_from_points = options.CovarianceFromPoints();
+  setup->filter.edge_sigma_px =
+      options.edge_sigma_px > 0.0
+          ? options.edge_sigma_px
+          : (setup->covariance_from_points
+                 ? 1.0
+                 : (options.input.Pipeline() == "overexposed" ? 50.0 : 1.0));
+  PreparedImageCampaign out;
+  out.setup = setup;
+  CampaignOptions& c = out.campaign;
+  c.out_dir = options.OutDir();
+  c.runs = options.runs;
+  c.seed = options.seed;
+  c.threads = options.threads;
+  c.uncertainty = options.sources.Apply(options.uncertainty);
+  std::string off = options.sources.OffNames();
+  std::replace(off.begin(), off.end(), ',', '-');
+  c.config = data->name + (off.empty() ? "" : "-no-" + off);
+  c.fingerprint = setup->Describe();
+  c.epochs = CampaignEpochsFromFrames(data->frames);
+  c.window_start_h = options.window_start_h;
+  c.progress = options.progress;
+  c.max_new_runs = options.max_new_runs;
+  out.run = MakeImageRunFunction(setup, options.threads);
+  return out;
+}
+
+namespace {
+
+Eigen::Vector3d WindowRms(const CampaignStatistics& stats,
+                          const AxisStatistics EpochStatistics::*group,
+                          double scale) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double count = 0.0;
+  for (const EpochStatistics& e : stats.epochs) {
+    if (e.t_s < stats.window_start_h * 3600.0 || e.runs == 0) continue;
+    const AxisStatistics& a = e.*group;
+    const double n = e.runs;
+    sum += n * a.mean.cwiseAbs2() + (n - 1.0) * a.sigma.cwiseAbs2();
+    count += n;
+  }
+  if (count == 0.0) return Eigen::Vector3d::Zero();
+  return scale * (sum / count).cwiseSqrt();
+}
+
+}  // namespace
+
+Eigen::Vector3d WindowRmsPositionCamKm(const CampaignStatistics& stats) {
+  return WindowRms(stats, &EpochStatistics::pos_cam_km, 1.0);
+}
+
+Eigen::Vector3d WindowRmsVelocityCamMps(const CampaignStatistics& stats) {
+  return WindowRms(stats, &EpochStatistics::vel_cam_kms, 1000.0);
+}
+
+std::string FormatImageCampaignSummary(const CampaignSummary& summary,
+                                       const CampaignOptions& options) {
+  std::ostringstream os;
+  char line[512];
+  if (!summary.complete) {
+    std::snprintf(line,
+                  sizeof(line),
+                  "montecarlo %s: %d of %d runs done (%d computed now), "
+                  "incomplete; run the command again to resume -> %s\n",
+                  options.config.c_str(),
+                  summary.runs_found + summary.runs_computed,
+                  summary.runs_total,
+                  summary.runs_computed,
+                  options.out_dir.string().c_str());
+    return line;
+  }
+  const CampaignStatistics& s = summary.statistics;
+  // Why the first diverged run diverged (its run file keeps the message).
+  std::string diverged;
+  if (s.runs_diverged > 0 && !s.diverged_runs.empty()) {
+    const int i = s.diverged_runs.front();
+    const auto run = DeserializeRunResult(
+        ReadFileToString(RunResultPath(options.out_dir, i)),
+        Fnv1a64(options.FingerprintText()));
+    if (run)
+      diverged = "  run " + std::to_string(i) + ": " + run->message + "\n";
+  }
+  if (s.runs_used == 0) {
+    std::snprintf(line,
+                  sizeof(line),
+                  "montecarlo %s: all %d runs diverged, no statistics -> %s\n",
+                  options.config.c_str(),
+                  s.runs,
+                  (options.out_dir / "summary.json").string().c_str());
+    return line + diverged;
+  }
+  std::snprintf(line,
+                sizeof(line),
+                "montecarlo %s: %d runs (%d used, %d diverged; %d found, %d "
+                "computed) over t >= %.0f h (%d epochs):\n",
+                options.config.c_str(),
+                s.runs,
+                s.runs_used,
+                s.runs_diverged,
+                summary.runs_found,
+                summary.runs_computed,
+                s.window_start_h,
+                s.window_epochs);
+  os << line;
+  os << "  1 sigma, camera axes x y z: position "
+     << Axes(s.position_1sigma_cam_km, "%.2f %.2f %.2f") << " km, velocity "
+     << Axes(s.velocity_1sigma_cam_mps, "%.3f %.3f %.3f")
+     << " m/s;\n  mean position error "
+     << Axes(s.position_mean_error_cam_km, "%.2f %.2f %.2f")
+     << " km; RMS error (all runs and epochs) position "
+     << Axes(WindowRmsPositionCamKm(s), "%.2f %.2f %.2f") << " km, velocity "
+     << Axes(WindowRmsVelocityCamMps(s), "%.3f %.3f %.3f") << " m/s;\n";
+  std::snprintf(line,
+                sizeof(line),
+                "  ANEES %.3f (95%% region [%.3f, %.3f], %.0f%% of epochs "
+                "inside); ",
+                s.anees,
+                s.anees_bounds.x(),
+                s.anees_bounds.y(),
+                100.0 * s.anees_epochs_inside);
+  os << line << "inside 3 sigma "
+     << Axes(s.within_3sigma_fraction_cam, "%.3f %.3f %.3f");
+  std::snprintf(line,
+                sizeof(line),
+                "; wall %.1f s -> %s\n",
+                summary.wall_s,
+                (options.out_dir / "summary.json").string().c_str());
+  os << line << diverged;
+  return os.str();
+}
+
+// ---------------------------------------------------------------------------
+// Exposure sweep.
+
+void ExposureSweepOptions::Check() const {
+  ImageMonteCarloOptions c = campaign;
+  c.input.images = "overexposed";
+  c.input.pipeline.clear();
+  c.input.results_dir.clear();
+  c.Check();
+  LIMBNAV_REQUIRE(!exposures_ms.empty(), "exposure sweep: no exposures given");
+  std::set<std::string> names;
+  for (double ms : exposures_ms) {
+    LIMBNAV_REQUIRE(
+        std::isfinite(ms) && ms > 0.0 && ms <= 10000.0,
+        "exposure sweep: exposure " << ms << " ms is not in (0, 10000]");
+    LIMBNAV_REQUIRE(names.insert(SweepSetName(ms)).second,
+                    "exposure sweep: exposure " << ms << " ms given twice");
+  }
+}
+
+namespace {
+
+// Frames the sweep renders: those of images/overexposed, else all.
+std::vector<int> SweepFrameIndices(const fs::path& dir,
+                                   const std::vector<FrameRecord>& frames) {
+  const fs::path reference = dir / "images" / "overexposed";
+  std::vector<int> indices;
+  for (int k = 0; k < static_cast<int>(frames.size()); ++k) {
+    if (!fs::is_directory(reference) ||
+        fs::exists(reference / FrameFileName(frames[k].frame, ".png"))) {
+      indices.push_back(k);
+    }
+  }
+  return indices;
+}
+
+bool SweepImagesComplete(const fs::path& set_dir,
+                         const std::vector<FrameRecord>& frames,
+                         const std::vector<int>& indices) {
+  if (!fs::is_directory(set_dir)) return false;
+  for (int k : indices) {
+    if (!fs::exists(set_dir / FrameFileName(frames[k].frame, ".png")))
+      return false;
+  }
+  return true;
+}
+
+bool ProcessComplete(const fs::path& results) {
+  const fs::path measurements = results / "measurements.csv";
+  if (!fs::exists(measurements)) return false;
+  for (const LimbMeasurementRow& row : ReadLimbMeasurementsCsv(measurements)) {
+    if (row.ok() &&
+        !fs::exists(results / "limb_points" / FrameFileName(row.frame, ".csv")))
+      return false;
+  }
+  return true;
+}
+
+// The process stage on a sweep set: the stage reads DIR/images/<set> and
+// the exposure of DIR/images/imaging.csv or the scenario, for the sets
+// nominal and overexposed only, so it is given a staging dataset whose
+// images/overexposed is the sweep set and whose scenario has its exposure.
+void ProcessSweepSet(const fs::path& dir,
+                     double exposure_ms,
+                     const ImageMonteCarloOptions& campaign,
+                     const fs::path& results) {
+  const fs::path abs_dir = fs::absolute(dir);
+  const fs::path staging = results / ".process-input";
+  fs::remove_all(staging);
+  fs::create_directories(staging / "images");
+  Scenario scenario = LoadScenarioFile((abs_dir / "scenario.yaml").string());
+  scenario.imaging.overexposure.exposure_s = 1e-3 * exposure_ms;
+  WriteFileAtomic(staging / "scenario.yaml", ScenarioToYaml(scenario));
+  fs::create_symlink(abs_dir / "frames.csv", staging / "frames.csv");
+  fs::create_directory_symlink(abs_dir / "images" / SweepSetName(exposure_ms),
+                               staging / "images" / "overexposed");
+  ProcessOptions process;
+  process.dataset_dir = staging;
+  process.set = "overexposed";
+  process.config = campaign.input.config;
+  process.pipeline = "overexposed";
+  process.out_dir = results;
+  process.correct_topography = campaign.input.correct_topography;
+  process.threads = campaign.threads;
+  process.quiet = !campaign.progress;
+  RunProcess(process);
+  fs::remove_all(staging);
+}
+
+void WriteSweepTables(const ExposureSweepOptions& options,
+                      const ExposureSweepSummary& summary) {
+  const ImageMonteCarloOptions& c = options.campaign;
+  CsvWriter csv(summary.table_csv,
+                {"exposure_ms",
+                 "frames",
+                 "frames_ok",
+                 "runs",
+                 "runs_used",
+                 "runs_diverged",
+                 "pos_1sigma_cam_x_km",
+                 "pos_1sigma_cam_y_km",
+                 "pos_1sigma_cam_z_km",
+                 "vel_1sigma_cam_x_mps",
+                 "vel_1sigma_cam_y_mps",
+                 "vel_1sigma_cam_z_mps",
+                 "pos_mean_err_cam_x_km",
+                 "pos_mean_err_cam_y_km",
+                 "pos_mean_err_cam_z_km",
+                 "pos_rms_cam_x_km",
+                 "pos_rms_cam_y_km",
+                 "pos_rms_cam_z_km",
+                 "vel_rms_cam_x_mps",
+                 "vel_rms_cam_y_mps",
+                 "vel_rms_cam_z_mps",
+                 "anees",
+                 "anees_lo",
+                 "anees_hi",
+                 "within_3sigma_cam_x",
+                 "within_3sigma_cam_y",
+                 "within_3sigma_cam_z"});
+  std::ostringstream md;
+  md << "# Exposure-time sweep, config " << c.input.config << "\n\n"
+     << "Over-exposed pipeline on images/overexposed_<E>ms; per exposure a "
+     << c.runs << "-run image-chain campaign (seed " << c.seed
+     << ", window t >= " << FormatNumber(c.window_start_h, 1) << " h"
+     << (summary.rows.front().covariance_from_points
+             ? ", covariance from the points' scatter times " +
+                   FormatNumber(summary.rows.front().edge_sigma_px, 1)
+             : ", edge sigma " +
+                   FormatNumber(summary.rows.front().edge_sigma_px, 1) + " px")
+     << (c.sources.OffNames().empty()
+             ? ""
+             : ", sources off: " + c.sources.OffNames())
+     << "). 1 sigma in camera axes x / y / z.\n\n"
+     << "| exposure (ms) | frames ok | position 1 sigma (km) | velocity 1 "
+        "sigma (m/s) | mean position error (km) | RMS position error (km) | "
+        "ANEES [95% region] | inside 3 sigma |\n"
+     << "| --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  for (const ExposureSweepRow& r : summary.rows) {
+    const CampaignStatistics& s = r.statistics;
+    std::vector<std::string> cells = {FormatNumber(r.exposure_ms),
+                                      std::to_string(r.frames),
+                                      std::to_string(r.frames_ok),
+                                      std::to_string(s.runs),
+                                      std::to_string(s.runs_used),
+                                      std::to_string(s.runs_diverged)};
+    for (int i = 0; i < 3; ++i)
+      cells.push_back(FormatNumber(s.position_1sigma_cam_km[i], 4));
+    for (int i = 0; i < 3; ++i)
+      cells.push_back(FormatNumber(s.velocity_1sigma_cam_mps[i], 5));
+    for (int i = 0; i < 3; ++i)
+      cells.push_back(FormatNumber(s.position_mean_error_cam_km[i], 4));
+    const Eigen::Vector3d rms_pos = WindowRmsPositionCamKm(s);
+    const Eigen::Vector3d rms_vel = WindowRmsVelocityCamMps(s);
+    for (int i = 0; i < 3; ++i) cells.push_back(FormatNumber(rms_pos[i], 4));
+    for (int i = 0; i < 3; ++i) cells.push_back(FormatNumber(rms_vel[i], 5));
+    cells.push_back(FormatNumber(s.anees, 4));
+    cells.push_back(FormatNumber(s.anees_bounds.x(), 4));
+    cells.push_back(FormatNumber(s.anees_bounds.y(), 4));
+    for (int i = 0; i < 3; ++i)
+      cells.push_back(FormatNumber(s.within_3sigma_fraction_cam[i], 4));
+    csv.AddRow(cells);
+    char line[512];
+    std::snprintf(line,
+                  sizeof(line),
+                  "| %s | %d / %d | %.1f / %.1f / %.1f | %.3f / %.3f / %.3f "
+                  "| %.1f / %.1f / %.1f | %.1f / %.1f / %.1f | %.2f [%.2f, "
+                  "%.2f] | %.3f / %.3f / %.3f |\n",
+                  FormatNumber(r.exposure_ms).c_str(),
+                  r.frames_ok,
+                  r.frames,
+                  s.position_1sigma_cam_km.x(),
+                  s.position_1sigma_cam_km.y(),
+                  s.position_1sigma_cam_km.z(),
+                  s.velocity_1sigma_cam_mps.x(),
+                  s.velocity_1sigma_cam_mps.y(),
+                  s.velocity_1sigma_cam_mps.z(),
+                  s.position_mean_error_cam_km.x(),
+                  s.position_mean_error_cam_km.y(),
+                  s.position_mean_error_cam_km.z(),
+                  rms_pos.x(),
+                  rms_pos.y(),
+                  rms_pos.z(),
+                  s.anees,
+                  s.anees_bounds.x(),
+                  s.anees_bounds.y(),
+                  s.within_3sigma_fraction_cam.x(),
+                  s.within_3sigma_fraction_cam.y(),
+                  s.within_3sigma_fraction_cam.z());
+    md << line;
+  }
+  csv.Commit();
+  WriteFileAtomic(summary.table_md, md.str());
+}
+
+}  // namespace
+
+ExposureSweepSummary RunExposureSweep(const ExposureSweepOptions& options) {
+  options.Check();
+  const ImageMonteCarloOptions& base = options.campaign;
+  const fs::path dir = base.input.dataset_dir;
+  const std::vector<FrameRecord> frames = ReadFramesCsv(dir / "frames.csv");
+  const std::vector<int> indices = SweepFrameIndices(dir, frames);
+  LIMBNAV_REQUIRE(!indices.empty(),
+                  (dir / "frames.csv").string() << ": no frames to render");
+
+  ExposureSweepSummary summary;
+  summary.rows.resize(options.exposures_ms.size());
+
+  // 1. Images: every missing exposure in one rendering pass (the sim API of
+  // `limbnav simulate --exposure_sweep`: the same sets, the same noise
+  // streams), in a staging directory moved into DIR/images when complete.
+  std::vector<double> missing;
+  for (std::size_t i = 0; i < options.exposures_ms.size(); ++i) {
+    const double ms = options.exposures_ms[i];
+    summary.rows[i].exposure_ms = ms;
+    if (!SweepImagesComplete(
+            dir / "images" / SweepSetName(ms), frames, indices)) {
+      missing.push_back(ms);
+      summary.rows[i].rendered = true;
+    }
+  }
+  if (!missing.empty()) {
+    Scenario scenario = LoadScenarioFile((dir / "scenario.yaml").string());
+    scenario.imaging.exposure_sweep_ms = missing;
+    ImagingOptions imaging;
+    imaging.frames = indices;
+    imaging.write_segments = false;
+    imaging.threads = base.threads;
+    imaging.exposure_sweep = true;
+    imaging.progress = base.progress;
+    const fs::path staging = dir / ".montecarlo-sweep-render";
+    fs::remove_all(staging);
+    std::vector<FrameRecord> records = frames;
+    RenderDatasetImages(scenario, imaging, staging, &records);
+    for (double ms : missing) {
+      const fs::path target = dir / "images" / SweepSetName(ms);
+      fs::remove_all(target);
+      fs::rename(staging / "images" / SweepSetName(ms), target);
+    }
+    fs::remove_all(staging);
+  }
+
+  // 2. Process stage and 3. campaign, per exposure.
+  const std::function<CampaignSummary(const CampaignOptions&,
+                                      const RunFunction&)>
+      runner = options.runner ? options.runner : RunCampaign;
+  for (ExposureSweepRow& row : summary.rows) {
+    const std::string set = SweepSetName(row.exposure_ms);
+    ImageMonteCarloOptions c = base;
+    c.input.images = set;
+    c.input.pipeline = "overexposed";
+    c.input.results_dir = dir / "results" / (set + "-" + base.input.config);
+    c.out_dir.clear();
+    const fs::path results = c.input.ResultsDir();
+    if (!ProcessComplete(results)) {
+      ProcessSweepSet(dir, row.exposure_ms, c, results);
+      row.processed = true;
+    }
+    for (const LimbMeasurementRow& m :
+         ReadLimbMeasurementsCsv(results / "measurements.csv")) {
+      ++row.frames;
+      if (m.ok()) ++row.frames_ok;
+    }
+    const PreparedImageCampaign prepared = PrepareImageCampaign(c);
+    row.covariance_from_points = prepared.setup->covariance_from_points;
+    row.edge_sigma_px = prepared.setup->filter.edge_sigma_px;
+    const CampaignSummary s = runner(prepared.campaign, prepared.run);
+    if (options.on_campaign)
+      options.on_campaign(row.exposure_ms, s, prepared.campaign);
+    LIMBNAV_REQUIRE(s.complete,
+                    prepared.campaign.out_dir.string()
+                        << ": campaign incomplete ("
+                        << s.runs_found + s.runs_computed << " of "
+                        << s.runs_total << " runs)");
+    row.statistics = s.statistics;
+  }
+
+  // 4. Tables.
+  std::string suffix = base.sources.OffNames();
+  std::replace(suffix.begin(), suffix.end(), ',', '-');
+  const std::string stem = "exposure_sweep-" + base.input.config +
+                           (suffix.empty() ? "" : "-no-" + suffix);
+  summary.table_md = dir / "results" / (stem + ".md");
+  summary.table_csv = dir / "results" / (stem + ".csv");
+  WriteSweepTables(options, summary);
+  return summary;
+}
+
+}  // namespace limbnav
