@@ -4,6 +4,8 @@
 #include "limbnav/util/error.h"
 
 DEFINE_bool(quiet, false, "No progress output on stderr.");
+// Defined with the filter command (apps/filter.cc), shared by montecarlo.
+DECLARE_string(covariance_from_points);
 DEFINE_string(
     out,
     "",
@@ -21,6 +23,14 @@ void RequireNoPositionalArgs(const char* command) {
                   "unexpected argument '" << PositionalArgs().front()
                                           << "' (see `limbnav " << command
                                           << " --help`)");
+}
+
+int CovarianceFromPointsFlag() {
+  const std::string& v = FLAGS_covariance_from_points;
+  LIMBNAV_REQUIRE(v == "yes" || v == "no" || v == "auto",
+                  "--covariance_from_points: expected yes, no or auto, got '"
+                      << v << "'");
+  return v == "auto" ? -1 : (v == "yes" ? 1 : 0);
 }
 
 }  // namespace limbnav

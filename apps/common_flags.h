@@ -17,6 +17,10 @@ namespace limbnav {
 Scenario ScenarioFromFlag(const std::string& path);
 // Refuses positional arguments (all inputs are flags).
 void RequireNoPositionalArgs(const char* command);
+// --covariance_from_points: 1 yes, 0 no, -1 auto (the configuration's
+// choice: yes for default, no for paper). Throws limbnav::Error for any
+// other value.
+int CovarianceFromPointsFlag();
 
 }  // namespace limbnav
 

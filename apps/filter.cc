@@ -52,14 +52,9 @@ int FilterMain() {
   options.ekf_csv = FLAGS_out.empty()
                         ? results / "ekf.csv"
                         : std::filesystem::path(FLAGS_out) / "ekf.csv";
-  LIMBNAV_REQUIRE(FLAGS_covariance_from_points == "yes" ||
-                      FLAGS_covariance_from_points == "no" ||
-                      FLAGS_covariance_from_points == "auto",
-                  "--covariance_from_points: expected yes, no or auto, got '"
-                      << FLAGS_covariance_from_points << "'");
+  const int from_points = CovarianceFromPointsFlag();
   options.covariance_from_points =
-      FLAGS_covariance_from_points == "yes" ||
-      (FLAGS_covariance_from_points == "auto" && FLAGS_config == "default");
+      from_points == 1 || (from_points == -1 && FLAGS_config == "default");
   options.filter.edge_sigma_px =
       FLAGS_edge_sigma_px > 0.0
           ? FLAGS_edge_sigma_px

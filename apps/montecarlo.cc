@@ -28,7 +28,6 @@ DECLARE_string(config);
 DECLARE_int32(threads);
 DECLARE_double(edge_sigma_px);
 DECLARE_bool(exposure_sweep);
-DECLARE_string(covariance_from_points);
 DECLARE_int32(correct_topography);
 
 DEFINE_int32(runs, 500, "Monte Carlo runs (the study: 500).");
@@ -118,15 +117,7 @@ int MonteCarloMain() {
   options.seed = FLAGS_seed;
   options.threads = FLAGS_threads;
   options.edge_sigma_px = FLAGS_edge_sigma_px;
-  LIMBNAV_REQUIRE(FLAGS_covariance_from_points == "yes" ||
-                      FLAGS_covariance_from_points == "no" ||
-                      FLAGS_covariance_from_points == "auto",
-                  "--covariance_from_points: expected yes, no or auto, got '"
-                      << FLAGS_covariance_from_points << "'");
-  options.covariance_from_points =
-      FLAGS_covariance_from_points == "auto"
-          ? -1
-          : (FLAGS_covariance_from_points == "yes" ? 1 : 0);
+  options.covariance_from_points = CovarianceFromPointsFlag();
   options.sources = ImageErrorSources::WithOff(FLAGS_sources_off);
   options.window_start_h = FLAGS_window_start_h;
   options.progress = !FLAGS_quiet;
