@@ -46,8 +46,10 @@ int RunMain() {
     filter.frames_csv = std::filesystem::path(out) / "frames.csv";
     filter.measurements_csv = p.measurements_csv;
     filter.ekf_csv = p.measurements_csv.parent_path() / "ekf.csv";
-    filter.filter.edge_sigma_px =
-        std::string(set) == "overexposed" ? 50.0 : 1.0;
+    // As `limbnav filter --config default`: each measurement's covariance
+    // from its points' own scatter.
+    filter.covariance_from_points = true;
+    filter.filter.edge_sigma_px = 1.0;
     filter.threads = 0;
     const FilterFilesSummary f = RunFilterFiles(filter);
     std::printf("run: filter %s: %s, %d updates, %d gated",
