@@ -114,7 +114,7 @@ struct BenchFrame {
   double exposure_s = 0.0;
   double sun_distance_km = 0.0;
   // For the topography correction (NaN: not applied).
-  Eigen::Matrix3d moon_fixed_from_cam = Eigen::Matrix3d::Constant(NAN);
+  LimbFrameGeometry geometry;
 };
 
 struct DatasetInfo {
@@ -156,7 +156,7 @@ BenchFrame MakeBenchFrame(const DatasetInfo& info,
   BenchFrame f;
   f.record = record;
   if (options.terrain != nullptr) {
-    f.moon_fixed_from_cam = MoonFixedFromCam(record);
+    f.geometry = LimbFrameGeometryOf(record);
   }
   const auto& exposures = info.exposure_s.count(set) ? info.exposure_s.at(set)
                                                      : std::map<int, double>{};
@@ -186,7 +186,7 @@ LimbFrameInput ImageInput(const BenchFrame& f) {
   input.image = &f.image;
   input.exposure_s = f.exposure_s;
   input.sun_distance_km = f.sun_distance_km;
-  input.moon_fixed_from_cam = f.moon_fixed_from_cam;
+  input.geometry = f.geometry;
   return input;
 }
 
@@ -441,7 +441,7 @@ void Estimate(benchmark::State& state, const ChainCase* c) {
                            *c->camera,
                            c->options,
                            &r,
-                           {c->frames[k].moon_fixed_from_cam});
+                           c->frames[k].geometry);
     benchmark::DoNotOptimize(r.moon_in_cam_km);
   });
 }

@@ -104,15 +104,15 @@ std::string LimbQualityProblem(const LimbFrameResult& r,
   }
   if (!use_windows && q.min_core_inside > 0.0 && !core.segments.empty() &&
       r.has_circle) {
-    const double margin = 2.0 * std::abs(r.correction_mean_shift_px) +
-                          q.core_margin_px;
+    const double margin =
+        2.0 * std::abs(r.correction_mean_shift_px) + q.core_margin_px;
     double total = 0.0;
     const double inside = RunPixelsInside(
         core, r.circle.center_px, r.circle.radius_px + margin, &total);
     if (total > 0.0 && inside < q.min_core_inside * total) {
       os << "only " << 100.0 * inside / total
-         << " % of the bright core's runs lie inside the fitted limb (+" << margin
-         << " px): the limb is not the bright core's";
+         << " % of the bright core's runs lie inside the fitted limb (+"
+         << margin << " px): the limb is not the bright core's";
       return os.str();
     }
   }
@@ -304,8 +304,7 @@ void EstimateFromLimbPoints(const std::vector<Eigen::Vector2d>& points_px,
   }
 
   // Topography: move the rays onto the sphere's limb and estimate again.
-  if (options.terrain != nullptr &&
-      geometry.moon_fixed_from_cam.allFinite()) {
+  if (options.terrain != nullptr && geometry.moon_fixed_from_cam.allFinite()) {
     LimbTerrainFrame terrain;
     terrain.dem = options.terrain.get();
     terrain.moon_fixed_from_cam = geometry.moon_fixed_from_cam;
@@ -375,9 +374,9 @@ void EstimateFromLimbPoints(const std::vector<Eigen::Vector2d>& points_px,
     std::vector<double> s;
     s.reserve(used.size());
     for (const Eigen::Vector2d& p : used) {
-      s.push_back(fit.circle.radius_px *
-                  WrapPi(PositionAngle(p, fit.circle.center_px) -
-                         r.arc_mid_rad));
+      s.push_back(
+          fit.circle.radius_px *
+          WrapPi(PositionAngle(p, fit.circle.center_px) - r.arc_mid_rad));
     }
     std::sort(s.begin(), s.end());
     int clusters = 1;
@@ -413,7 +412,8 @@ void EstimateFromLimbPoints(const std::vector<Eigen::Vector2d>& points_px,
           EstimateChristianRobinson(rays, body, options.estimator, cov);
       if (bc.ok()) {
         r.moon_in_cam_km = bc.moon_in_cam_km;
-        r.cov_km2 = correlation_scale * bc.cov_moon_in_cam_km2 / (sigma * sigma);
+        r.cov_km2 =
+            correlation_scale * bc.cov_moon_in_cam_km2 / (sigma * sigma);
       } else {
         r.reason = std::string("bias compensation failed (") +
                    HorizonStatusName(bc.status) + "): total least squares";
@@ -664,9 +664,7 @@ LimbFrameResult ProcessLimbFrame(const LimbFrameInput& input,
   }
 
   // 5-6. Position.
-  LimbFrameGeometry geometry;
-  geometry.moon_fixed_from_cam = input.moon_fixed_from_cam;
-  EstimateFromLimbPoints(points, camera, options, &r, geometry);
+  EstimateFromLimbPoints(points, camera, options, &r, input.geometry);
   if (r.ok() && options.quality.enabled()) {
     const std::string why =
         LimbQualityProblem(r, core, options.use_windows, options.quality);

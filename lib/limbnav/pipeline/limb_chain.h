@@ -119,7 +119,7 @@ struct LimbChainOptions {
   LimbProfileOptions limb_profile;
   // Limb topography correction (pipeline/limb_topography.h) with this
   // shape model of the Moon; applied to frames whose Moon orientation is
-  // known (LimbFrameInput::moon_fixed_from_cam). Null: no correction.
+  // known (LimbFrameInput::geometry). Null: no correction.
   // MakeLimbChainOptions("default", ...) sets NavigationShapeModel().
   std::shared_ptr<const LunarDem> terrain;
   LimbTopographyOptions topography;
@@ -151,6 +151,14 @@ std::shared_ptr<const LunarDem> NavigationShapeModel();
 // of cam_from_body * body_from_j2000 (the frame's attitude knowledge).
 Eigen::Matrix3d MoonFixedFromCam(const FrameRecord& frame);
 
+// What the topography correction needs of a frame.
+struct LimbFrameGeometry {
+  // Moon-fixed from camera (MoonFixedFromCam: IAU orientation at the epoch
+  // and the attitude knowledge); NaN: unknown.
+  Eigen::Matrix3d moon_fixed_from_cam = Eigen::Matrix3d::Constant(NAN);
+};
+LimbFrameGeometry LimbFrameGeometryOf(const FrameRecord& frame);
+
 // What the chain gets for one frame. Exactly one of `image` and `segments`
 // is set; `windows` (a recorded readout) is used instead of reading the
 // image when set.
@@ -162,9 +170,9 @@ struct LimbFrameInput {
   const std::vector<Window>* windows = nullptr;  // recorded STR windows
   double exposure_s = 0.0;                       // for the spread model
   double sun_distance_km = 0.0;                  // Sun-Moon, ephemeris [km]
-  // Moon-fixed from camera (IAU orientation at the epoch and the attitude
-  // knowledge), for the topography correction; NaN when unknown.
-  Eigen::Matrix3d moon_fixed_from_cam = Eigen::Matrix3d::Constant(NAN);
+  // For the topography correction (LimbFrameGeometryOf); unknown by
+  // default.
+  LimbFrameGeometry geometry;
 };
 
 // Where each stage's time went [us] (steady clock, this thread).
@@ -192,7 +200,7 @@ struct LimbFrameResult {
   int n_inliers = 0;  // inliers of the last circle fit
   int n_windows = 0;
   int n_refined = 0;
-  int n_points = 0;  // rays used by Christian-Robinson
+  int n_points = 0;       // rays used by Christian-Robinson
   int n_independent = 0;  // clusters of error_correlation_px (= n_points at 0)
 
   double alpha_sun_rad = 0.0;
@@ -256,19 +264,11 @@ LimbFrameResult ProcessLimbFrame(const LimbFrameInput& input,
 // camera. Fills the estimate fields, n_points, sigma_px_est and the arc of
 // `result`; sets status "ok", "bad_input" (non-finite point) or the
 // estimator's status. With options.terrain and a finite
-// geometry.moon_fixed_from_cam, the rays of a first (total least squares) estimate
-// are moved onto the sphere's limb (pipeline/limb_topography.h) and the
-// estimate is redone from them; the reported circle and the baseline are
+// geometry.moon_fixed_from_cam, the rays of a first (total least squares)
+// estimate are moved onto the sphere's limb (pipeline/limb_topography.h) and
+// the estimate is redone from them; the reported circle and the baseline are
 // then those of the corrected points (reprojected to distorted pixels),
 // while points_px keeps the measured ones.
-struct LimbFrameGeometry {
-  // Moon-fixed from camera (MoonFixedFromCam); NaN: unknown.
-  Eigen::Matrix3d moon_fixed_from_cam = Eigen::Matrix3d::Constant(NAN);
-};
-// What EstimateFromLimbPoints needs of a frame for the topography
-// correction.
-LimbFrameGeometry LimbFrameGeometryOf(const FrameRecord& frame);
-
 void EstimateFromLimbPoints(const std::vector<Eigen::Vector2d>& points_px,
                             const CameraModel& camera,
                             const LimbChainOptions& options,

@@ -362,7 +362,7 @@ ProcessSummary RunProcess(const ProcessOptions& options) {
     input.sun_in_cam = record.sun_in_cam;
     if (chain.terrain != nullptr) {
       try {
-        input.moon_fixed_from_cam = MoonFixedFromCam(record);
+        input.geometry = LimbFrameGeometryOf(record);
       } catch (const Error& e) {
         result.status = "bad_input";
         result.reason = std::string("epoch: ") + e.what();
@@ -436,11 +436,8 @@ ProcessSummary RunProcess(const ProcessOptions& options) {
         case Mode::kPoints: {
           const LimbPointsFile points = ReadLimbPointsCsv(
               options.limb_points / (FrameName(frame) + ".csv"));
-          EstimateFromLimbPoints(points.uv_px,
-                                 ctx.camera,
-                                 chain,
-                                 &result,
-                                 {input.moon_fixed_from_cam});
+          EstimateFromLimbPoints(
+              points.uv_px, ctx.camera, chain, &result, input.geometry);
           result.frame = frame;
           result.raw_points_px = result.points_px;
           progress.Advance();
