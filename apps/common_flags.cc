@@ -1,5 +1,8 @@
 #include "apps/common_flags.h"
 
+#include <cmath>
+#include <cstdlib>
+
 #include "apps/command.h"
 #include "limbnav/util/error.h"
 
@@ -11,6 +14,28 @@ DEFINE_string(
     "",
     "Output: the dataset directory (simulate, run: default out/default) "
     "or result file/directory of the command.");
+DEFINE_string(bias_sigma_km,
+              "",
+              "Filter: steady-state 1 sigma of the image-processing bias b per "
+              "camera axis x,y,z [km] (default: the configuration's, "
+              "30,30,30 for default, 30,30,150 for paper).");
+DEFINE_double(bias_tau_h,
+              0.0,
+              "Filter: Gauss-Markov time constant of b [h] (default: the "
+              "configuration's, 0.6 for default, 24 for paper).");
+DEFINE_double(acc_sigma_kms2,
+              0.0,
+              "Filter: steady-state 1 sigma of the residual acceleration a_r "
+              "per axis [km/s^2] (default 1e-10).");
+DEFINE_double(consider_radius_bias_px,
+              -1.0,
+              "Filter: 1 sigma [px] of a limb-radius bias common to all "
+              "frames, carried as a consider parameter (not estimated); 0 "
+              "off; < 0: the configuration's (0.05 for default, its measured "
+              "radius-bias level; 0 for paper).");
+DEFINE_double(acc_tau_h,
+              0.0,
+              "Filter: Gauss-Markov time constant of a_r [h] (default 24).");
 
 namespace limbnav {
 
@@ -27,10 +52,51 @@ void RequireNoPositionalArgs(const char* command) {
 
 int CovarianceFromPointsFlag() {
   const std::string& v = FLAGS_covariance_from_points;
-  LIMBNAV_REQUIRE(v == "yes" || v == "no" || v == "auto",
-                  "--covariance_from_points: expected yes, no or auto, got '"
-                      << v << "'");
+  LIMBNAV_REQUIRE(
+      v == "yes" || v == "no" || v == "auto",
+      "--covariance_from_points: expected yes, no or auto, got '" << v << "'");
   return v == "auto" ? -1 : (v == "yes" ? 1 : 0);
+}
+
+std::vector<double> ParseNumberListFlag(const char* flag,
+                                        const std::string& text) {
+  std::vector<double> values;
+  size_t begin = 0;
+  while (begin <= text.size()) {
+    size_t end = text.find(',', begin);
+    if (end == std::string::npos) end = text.size();
+    const std::string item = text.substr(begin, end - begin);
+    char* stop = nullptr;
+    const double value = std::strtod(item.c_str(), &stop);
+    LIMBNAV_REQUIRE(!item.empty() && *stop == '\0' && std::isfinite(value),
+                    "--" << flag << ": '" << item << "' is not a number (in '"
+                         << text << "')");
+    values.push_back(value);
+    begin = end + 1;
+  }
+  return values;
+}
+
+FilterOptions FilterOptionsFromFlags(const std::string& config) {
+  FilterOptions options = FilterOptionsForConfig(config);
+  if (FLAGS_consider_radius_bias_px >= 0.0) {
+    options.consider_radius_bias_px = FLAGS_consider_radius_bias_px;
+  }
+  if (!FLAGS_bias_sigma_km.empty()) {
+    const std::vector<double> v =
+        ParseNumberListFlag("bias_sigma_km", FLAGS_bias_sigma_km);
+    LIMBNAV_REQUIRE(v.size() == 3,
+                    "--bias_sigma_km: expected three values x,y,z [km], got '"
+                        << FLAGS_bias_sigma_km << "'");
+    options.bias_sigma_km = Eigen::Vector3d(v[0], v[1], v[2]);
+  }
+  if (FLAGS_bias_tau_h != 0.0) options.bias_tau_s = 3600.0 * FLAGS_bias_tau_h;
+  if (FLAGS_acc_sigma_kms2 != 0.0) {
+    options.acc_sigma_kms2 = FLAGS_acc_sigma_kms2;
+  }
+  if (FLAGS_acc_tau_h != 0.0) options.acc_tau_s = 3600.0 * FLAGS_acc_tau_h;
+  options.Check();
+  return options;
 }
 
 }  // namespace limbnav

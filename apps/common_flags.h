@@ -5,7 +5,9 @@
 #include <gflags/gflags.h>
 
 #include <string>
+#include <vector>
 
+#include "limbnav/filter/ekf.h"
 #include "limbnav/sim/scenario.h"
 
 DECLARE_bool(quiet);
@@ -21,6 +23,14 @@ void RequireNoPositionalArgs(const char* command);
 // choice: yes for default, no for paper). Throws limbnav::Error for any
 // other value.
 int CovarianceFromPointsFlag();
+// The comma-separated numbers of flag --<flag> (e.g. "10,20,50"); throws
+// limbnav::Error naming the flag and the item that is not a number.
+std::vector<double> ParseNumberListFlag(const char* flag,
+                                        const std::string& text);
+// FilterOptions defaults with the tuning flags (--bias_sigma_km,
+// --bias_tau_h, --acc_sigma_kms2, --acc_tau_h, --consider_radius_bias_px)
+// applied for limb-chain configuration `config`; checked.
+FilterOptions FilterOptionsFromFlags(const std::string& config);
 
 }  // namespace limbnav
 

@@ -45,6 +45,7 @@ int FilterMain() {
   const std::filesystem::path results =
       dir / "results" / (FLAGS_images + "-" + FLAGS_config);
   FilterFilesOptions options;
+  options.filter = FilterOptionsFromFlags(FLAGS_config);
   options.frames_csv = dir / "frames.csv";
   options.measurements_csv = FLAGS_measurements.empty()
                                  ? results / "measurements.csv"

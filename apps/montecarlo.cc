@@ -9,7 +9,6 @@
 #include <functional>
 #include <iostream>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -49,6 +48,11 @@ DEFINE_string(exposure_sweep_ms,
               "images/overexposed_<E>ms if missing, process them with the "
               "over-exposed pipeline, run a campaign on each and write "
               "results/exposure_sweep-<config>.{md,csv}.");
+DEFINE_bool(reuse_topography,
+            true,
+            "Search each frame's lunar silhouette once (unperturbed camera "
+            "and attitude) and interpolate it in every run; "
+            "--noreuse_topography searches it again in every run.");
 DEFINE_double(window_start_h,
               12.0,
               "Start of the statistics window [h] (the study: after 12 h).");
@@ -59,22 +63,6 @@ namespace {
 bool LooksLikeNumberList(const std::string& text) {
   return !text.empty() &&
          text.find_first_not_of("0123456789.,") == std::string::npos;
-}
-
-std::vector<double> ParseExposureList(const std::string& text) {
-  std::vector<double> values;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    char* end = nullptr;
-    const double value = std::strtod(item.c_str(), &end);
-    LIMBNAV_REQUIRE(
-        !item.empty() && *end == '\0' && value > 0.0,
-        "--exposure_sweep: '" << item << "' is not an exposure in ms");
-    values.push_back(value);
-  }
-  LIMBNAV_REQUIRE(!values.empty(), "--exposure_sweep: no exposures");
-  return values;
 }
 
 // True when this process was started by mpirun (OpenMPI, or a PMI
@@ -118,6 +106,8 @@ int MonteCarloMain() {
   options.threads = FLAGS_threads;
   options.edge_sigma_px = FLAGS_edge_sigma_px;
   options.covariance_from_points = CovarianceFromPointsFlag();
+  options.filter = FilterOptionsFromFlags(FLAGS_config);
+  options.reuse_topography = FLAGS_reuse_topography;
   options.sources = ImageErrorSources::WithOff(FLAGS_sources_off);
   options.window_start_h = FLAGS_window_start_h;
   options.progress = !FLAGS_quiet;
@@ -151,7 +141,14 @@ int MonteCarloMain() {
   ExposureSweepOptions sweep_options;
   sweep_options.campaign = options;
   if (!sweep_list.empty()) {
-    sweep_options.exposures_ms = ParseExposureList(sweep_list);
+    sweep_options.exposures_ms =
+        ParseNumberListFlag("exposure_sweep", sweep_list);
+    for (double e : sweep_options.exposures_ms) {
+      LIMBNAV_REQUIRE(e > 0.0,
+                      "--exposure_sweep: " << e
+                                           << " is not an exposure "
+                                              "in ms (must be > 0)");
+    }
   } else {
     const std::string scenario = FLAGS_dataset + "/scenario.yaml";
     sweep_options.exposures_ms =

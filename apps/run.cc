@@ -47,8 +47,9 @@ int RunMain() {
     filter.measurements_csv = p.measurements_csv;
     filter.ekf_csv = p.measurements_csv.parent_path() / "ekf.csv";
     // As `limbnav filter --config default`: each measurement's covariance
-    // from its points' own scatter.
+    // from its points' own scatter, and the chain's radius bias considered.
     filter.covariance_from_points = true;
+    filter.filter = FilterOptionsForConfig("default");
     filter.filter.edge_sigma_px = 1.0;
     filter.threads = 0;
     const FilterFilesSummary f = RunFilterFiles(filter);

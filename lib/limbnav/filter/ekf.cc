@@ -36,6 +36,16 @@ DynamicsOptions NavPointMassGravity() {
   return o;
 }
 
+FilterOptions FilterOptionsForConfig(const std::string& config) {
+  FilterOptions options;
+  if (config == "default") {
+    options.bias_sigma_km = Eigen::Vector3d(30.0, 30.0, 30.0);
+    options.bias_tau_s = 0.6 * 3600.0;
+    options.consider_radius_bias_px = 0.05;
+  }
+  return options;
+}
+
 void FilterOptions::Check() const {
   gravity.Check();
   auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
@@ -54,6 +64,9 @@ void FilterOptions::Check() const {
                     "filter: bias_sigma_km[" << i << "] = " << bias_sigma_km[i]
                                              << " must be >= 0");
   }
+  LIMBNAV_REQUIRE(nonnegative(consider_radius_bias_px),
+                  "filter: consider_radius_bias_px = "
+                      << consider_radius_bias_px << " must be >= 0");
   LIMBNAV_REQUIRE(
       positive(edge_sigma_px),
       "filter: edge_sigma_px = " << edge_sigma_px << " must be > 0");
@@ -258,6 +271,11 @@ FilterRun RunNavFilter(const std::vector<NavEpoch>& epochs,
   run.epochs.resize(n);
   NavVector x = initial.x;
   NavMatrix P = 0.5 * (initial.P + initial.P.transpose());
+  // Consider radius bias: its variance and its cross-covariance with x.
+  const double consider_var =
+      options.consider_radius_bias_px * options.consider_radius_bias_px;
+  const bool consider = consider_var > 0.0;
+  NavVector C = NavVector::Zero();
   double t = epochs[initial.epoch_index].tdb_s;
   int consecutive_gated = 0;
 
@@ -306,6 +324,7 @@ FilterRun RunNavFilter(const std::vector<NavEpoch>& epochs,
                                                 options.bias_sigma_km);
             P = phi * P * phi.transpose() + Q;
             P = 0.5 * (P + P.transpose()).eval();
+            if (consider) C = (phi * C).eval();
           });
       t = e.tdb_s;
     }
@@ -324,8 +343,35 @@ FilterRun RunNavFilter(const std::vector<NavEpoch>& epochs,
                         m * m.transpose());
       }
       out.innovation_km = m - z_pred;
-      const KalmanUpdateInfo info = KalmanUpdateJoseph<kNavStateSize, 3>(
-          out.innovation_km, H, R, gate, &x, &P);
+      KalmanUpdateInfo info;
+      if (!consider) {
+        info = KalmanUpdateJoseph<kNavStateSize, 3>(
+            out.innovation_km, H, R, gate, &x, &P);
+      } else {
+        LIMBNAV_REQUIRE(
+            std::isfinite(e.limb_radius_px) && e.limb_radius_px > 0.0,
+            "filter: frame " << e.frame << " has no limb radius (radius_px), "
+                             << "needed by consider_radius_bias_px");
+        // The augmented state [x, dr]: dr enters h through the range,
+        // m = m_geo (1 - dr / r_px), and is not updated (num_consider 1).
+        constexpr int kAug = kNavStateSize + 1;
+        Eigen::Matrix<double, kAug, kAug> Pa;
+        Pa.topLeftCorner<kNavStateSize, kNavStateSize>() = P;
+        Pa.topRightCorner<kNavStateSize, 1>() = C;
+        Pa.bottomLeftCorner<1, kNavStateSize>() = C.transpose();
+        Pa(kNavStateSize, kNavStateSize) = consider_var;
+        Eigen::Matrix<double, 3, kAug> Ha;
+        Ha.leftCols<kNavStateSize>() = H;
+        Ha.col(kNavStateSize) =
+            -(z_pred - x.segment<3>(kNavBias)) / e.limb_radius_px;
+        Eigen::Matrix<double, kAug, 1> xa;
+        xa << x, 0.0;
+        info = KalmanUpdateJoseph<kAug, 3>(
+            out.innovation_km, Ha, R, gate, &xa, &Pa, nullptr, 1);
+        x = xa.head<kNavStateSize>();
+        P = Pa.topLeftCorner<kNavStateSize, kNavStateSize>();
+        C = Pa.topRightCorner<kNavStateSize, 1>();
+      }
       out.nis = info.nis;
       switch (info.outcome) {
         case KalmanUpdateOutcome::kApplied:

@@ -56,6 +56,16 @@ struct FilterOptions {
   // errors beyond 70,000 km.
   double bias_tau_s = 86400.0;
   Eigen::Vector3d bias_sigma_km = Eigen::Vector3d(30.0, 30.0, 150.0);
+  // Consider parameter (Schmidt): 1 sigma [px] of a limb-radius bias common
+  // to every frame of the image chain, which is not estimated. A radius
+  // bias dr scales every measured range by (1 - dr / r_px) (Christian 2017,
+  // range = R / sin(apparent half-angle)), a trajectory scale that the
+  // dynamics barely observe over the arc; without it the filter averages
+  // the frames' ranges as independent and becomes over-confident along the
+  // boresight. 0 (default) turns it off; FilterOptionsForConfig("default")
+  // sets 0.05 px, the chain's radius-bias level measured in
+  // docs/results.md (issue 4). Needs each epoch's limb_radius_px.
+  double consider_radius_bias_px = 0.0;
   // Edge-point noise [px] the estimator's covariance is scaled to (see the
   // header comment): 1 for nominal images, 50 for over-exposed ones.
   double edge_sigma_px = 1.0;
@@ -103,10 +113,21 @@ struct NavEpoch {
   Eigen::Vector3d moon_in_cam_km = Eigen::Vector3d::Zero();
   // The position estimator's covariance for sigma_px = 1 [km^2].
   Eigen::Matrix3d moon_cov_km2 = Eigen::Matrix3d::Identity();
+  // The fitted limb radius [px] (measurements.csv radius_px), for the
+  // consider radius bias; NaN when unknown.
+  double limb_radius_px = std::numeric_limits<double>::quiet_NaN();
   // "ok", the image chain's status for frames without a measurement, or
   // "missing" when measurements.csv has no row for the frame.
   std::string measurement_status = "missing";
 };
+
+// The filter tuning for a limb-chain configuration. "paper": the defaults
+// above, the study's filter. "default": the tuning found with the 20-run
+// campaigns of docs/filter.md ("Tuning for the default chain") on the
+// nominal set: b with 30 km per camera axis and a 0.6 h time constant,
+// and the chain's 0.05 px radius bias as a consider parameter. Anything
+// else: the defaults.
+FilterOptions FilterOptionsForConfig(const std::string& config);
 
 // Where and how the filter starts.
 struct NavInitialState {

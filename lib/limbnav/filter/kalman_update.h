@@ -13,6 +13,12 @@
 // positive definite for any gain, even when round-off makes K slightly
 // suboptimal. The innovation is gated before the update: NIS above the
 // threshold leaves (x, P) unchanged (Bar-Shalom et al. 2001, sec. 5.4).
+//
+// Consider parameters (Schmidt 1966; Tapley, Schutz, Born 2004, sec. 6.4):
+// the last num_consider states enter H and P but are not estimated. Their
+// rows of K are set to zero before the update, so they and their variance
+// stay as they were, while the Joseph form, valid for any gain, carries
+// their uncertainty into the other states' covariance.
 #ifndef LIMBNAV_FILTER_KALMAN_UPDATE_H_
 #define LIMBNAV_FILTER_KALMAN_UPDATE_H_
 
@@ -44,7 +50,8 @@ KalmanUpdateInfo KalmanUpdateJoseph(
     double gate_threshold,
     Eigen::Matrix<double, N, 1>* x,
     Eigen::Matrix<double, N, N>* P,
-    Eigen::Matrix<double, M, M>* S_out = nullptr) {
+    Eigen::Matrix<double, M, M>* S_out = nullptr,
+    int num_consider = 0) {
   KalmanUpdateInfo info;
   const Eigen::Matrix<double, N, M> PHt = (*P) * H.transpose();
   Eigen::Matrix<double, M, M> S = H * PHt + R;
@@ -59,9 +66,10 @@ KalmanUpdateInfo KalmanUpdateJoseph(
     return info;
   }
   // K = P H^T S^-1, from S K^T = H P (S symmetric).
-  const Eigen::Matrix<double, N, M> K = llt.solve(PHt.transpose()).transpose();
-  *x += K * innovation;
+  Eigen::Matrix<double, N, M> K = llt.solve(PHt.transpose()).transpose();
   const int n = static_cast<int>(P->rows());
+  if (num_consider > 0) K.bottomRows(num_consider).setZero();
+  *x += K * innovation;
   Eigen::Matrix<double, N, N> IKH =
       Eigen::Matrix<double, N, N>::Identity(n, n) - K * H;
   Eigen::Matrix<double, N, N> Pn =

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <cmath>
 #include <limits>
 
 namespace limbnav {
@@ -75,6 +76,38 @@ TEST(KalmanUpdate, SingularInnovationCovarianceIsReported) {
   const KalmanUpdateInfo info = KalmanUpdateJoseph<2, 1>(
       nu, H, R, std::numeric_limits<double>::infinity(), &x, &P);
   EXPECT_EQ(info.outcome, KalmanUpdateOutcome::kSingular);
+}
+
+TEST(KalmanUpdate, ConsiderParameterGivesTheTrueErrorVariance) {
+  // z_k = x + c + v_k, k = 1..N, with c ~ N(0, s2) common to all k and
+  // not estimated (Schmidt), v_k ~ N(0, r), a diffuse prior on x. x and c
+  // are indistinguishable, so the estimate is the mean of the z_k, whose
+  // error c + mean(v) has variance s2 + r / N: the filter's P must say so,
+  // and an estimator that ignores c claims r / N.
+  const double s2 = 0.25, r = 1.0, p0 = 1e8;
+  const int n = 50;
+  Eigen::Matrix<double, 2, 2> P;
+  P << p0, 0.0, 0.0, s2;
+  Eigen::Matrix<double, 2, 1> x = Eigen::Matrix<double, 2, 1>::Zero();
+  Eigen::Matrix<double, 1, 2> H;
+  H << 1.0, 1.0;
+  Eigen::Matrix<double, 1, 1> R, nu;
+  R << r;
+  double plain = p0;  // the same without c
+  for (int k = 0; k < n; ++k) {
+    nu << 1.0;
+    const KalmanUpdateInfo info =
+        KalmanUpdateJoseph<2, 1>(nu, H, R, HUGE_VAL, &x, &P, nullptr, 1);
+    ASSERT_EQ(info.outcome, KalmanUpdateOutcome::kApplied);
+    plain = plain * r / (plain + r);
+  }
+  EXPECT_NEAR(P(0, 0), s2 + r / n, 1e-6);
+  EXPECT_NEAR(plain, r / n, 1e-6);
+  // The consider parameter is neither estimated nor its variance reduced.
+  EXPECT_EQ(x(1), 0.0);
+  EXPECT_EQ(P(1, 1), s2);
+  // Cross-covariance of the errors x - x_est = -(c + mean(v)) and c - 0.
+  EXPECT_NEAR(P(0, 1), -s2, 1e-6);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 
 #include "limbnav/astro/frames.h"
@@ -208,6 +209,7 @@ void AttachMeasurements(const std::vector<MeasurementRow>& measurements,
     e.measurement_status = "missing";
     e.moon_in_cam_km.setZero();
     e.moon_cov_km2.setIdentity();
+    e.limb_radius_px = std::numeric_limits<double>::quiet_NaN();
   }
   int previous_frame = 0;
   bool first_row = true;
@@ -232,6 +234,7 @@ void AttachMeasurements(const std::vector<MeasurementRow>& measurements,
       e.has_measurement = true;
       e.moon_in_cam_km = m.moon_in_cam_km;
       e.moon_cov_km2 = m.cov_km2;
+      e.limb_radius_px = m.radius_px;
     }
   }
 }

@@ -19,6 +19,7 @@
 #include "limbnav/sim/scenario.h"
 #include "limbnav/util/error.h"
 #include "limbnav/util/file.h"
+#include "limbnav/util/parallel.h"
 
 namespace limbnav {
 
@@ -277,18 +278,21 @@ MeasurementRow ReestimateLimbFrame(
     const std::vector<Eigen::Vector2d>& points_px,
     const FrameRecord& known_frame,
     const CameraModel& camera,
-    const LimbChainOptions& chain) {
+    const LimbChainOptions& chain,
+    std::shared_ptr<const LimbExcessProfile> topography_profile,
+    std::shared_ptr<const LimbExcessProfile>* searched_profile) {
   LimbFrameResult result;
   result.frame = known_frame.frame;
   // The frame's geometry (attitude knowledge) orients the topography
   // correction; without a shape model it is not needed.
-  EstimateFromLimbPoints(points_px,
-                         camera,
-                         chain,
-                         &result,
-                         chain.terrain != nullptr
-                             ? LimbFrameGeometryOf(known_frame)
-                             : LimbFrameGeometry{});
+  LimbFrameGeometry geometry;
+  if (chain.terrain != nullptr) {
+    geometry = LimbFrameGeometryOf(known_frame);
+    geometry.topography_profile = std::move(topography_profile);
+  }
+  EstimateFromLimbPoints(points_px, camera, chain, &result, geometry);
+  if (searched_profile != nullptr)
+    *searched_profile = result.topography_profile;
   MeasurementRow row;
   row.frame = known_frame.frame;
   row.status = result.status;
@@ -342,6 +346,7 @@ std::string ImageCampaignSetup::Describe() const {
      << " solver=" << static_cast<int>(data->chain.estimator.solver)
      << " radius=" << data->chain.moon_radius_km
      << " topography=" << (data->chain.terrain != nullptr)
+     << " reuse_topography=" << reuse_topography
      << "; sources_off=" << sources.OffNames()
      << " covariance_from_points=" << covariance_from_points
      << "; filter acc=" << filter.acc_sigma_kms2 << "/" << filter.acc_tau_s
@@ -352,6 +357,11 @@ std::string ImageCampaignSetup::Describe() const {
      << " step=" << filter.max_step_s
      << " p0=" << filter.initial_position_sigma_fraction << "/"
      << filter.initial_velocity_sigma_fraction;
+  // Added with the consider parameter; left out when off so that the
+  // fingerprints of earlier campaigns still match.
+  if (filter.consider_radius_bias_px > 0.0) {
+    os << " consider_radius_bias_px=" << filter.consider_radius_bias_px;
+  }
   return os.str();
 }
 
@@ -366,6 +376,9 @@ struct ImageRunShared {
   std::vector<Eigen::Matrix3d> cam_from_eclip_true;
   Eigen::Vector3d moon0_eclip_km = Eigen::Vector3d::Zero();
   int rows_per_run = 0;
+  // Per frame: the silhouette excess of the unperturbed re-estimation
+  // (ImageCampaignSetup::reuse_topography), or null.
+  std::vector<std::shared_ptr<const LimbExcessProfile>> topography_profiles;
 };
 
 }  // namespace
@@ -394,6 +407,19 @@ RunFunction MakeImageRunFunction(
   }
   shared->moon0_eclip_km =
       eclip_from_j2000 * data.frames.front().truth.r_moon_j2000_km;
+  shared->topography_profiles.resize(n);
+  if (setup->reuse_topography && data.chain.terrain != nullptr) {
+    // The frames as recorded (unperturbed camera and attitude).
+    ParallelFor(n, threads, [&](int k) {
+      if (data.points_px[k].empty()) return;
+      ReestimateLimbFrame(data.points_px[k],
+                          data.frames[k],
+                          data.camera,
+                          data.chain,
+                          nullptr,
+                          &shared->topography_profiles[k]);
+    });
+  }
 
   return [setup, shared](int run_index, const Perturbation& p) {
     const ImageCampaignData& d = *setup->data;
@@ -404,8 +430,11 @@ RunFunction MakeImageRunFunction(
     rows.reserve(shared->rows_per_run);
     for (int k = 0; k < num_frames; ++k) {
       if (!d.points_px[k].empty()) {
-        rows.push_back(
-            ReestimateLimbFrame(d.points_px[k], known[k], camera, d.chain));
+        rows.push_back(ReestimateLimbFrame(d.points_px[k],
+                                           known[k],
+                                           camera,
+                                           d.chain,
+                                           shared->topography_profiles[k]));
         MeasurementRow& row = rows.back();
         if (setup->covariance_from_points && row.status == "ok") {
           // As ScaleByEstimatedSigma (filter/nav_input.h) for the run's own
@@ -452,6 +481,7 @@ RunFunction MakeImageRunFunction(
 
 void ImageMonteCarloOptions::Check() const {
   input.Check();
+  filter.Check();
   LIMBNAV_REQUIRE(runs >= 1, "montecarlo: runs = " << runs << " must be >= 1");
   LIMBNAV_REQUIRE(std::isfinite(edge_sigma_px),
                   "montecarlo: edge_sigma_px must be finite");
@@ -492,6 +522,8 @@ PreparedImageCampaign PrepareImageCampaign(
   setup->data = data;
   setup->sources = options.sources;
   setup->covariance_from_points = options.CovarianceFromPoints();
+  setup->reuse_topography = options.reuse_topography;
+  setup->filter = options.filter;
   setup->filter.edge_sigma_px =
       options.edge_sigma_px > 0.0
           ? options.edge_sigma_px

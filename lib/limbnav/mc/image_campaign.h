@@ -159,11 +159,17 @@ ImageCampaignData LoadImageCampaignData(const ImageCampaignInput& input);
 // mounting), which orients the topography correction. Returns the
 // measurement row (status, moon_in_cam_km, cov_km2 for 1 px,
 // sigma_px_est, counters).
+// topography_profile, when set, is the frame's silhouette excess found by
+// an earlier estimate from the same points (interpolated instead of
+// searched, pipeline/limb_topography.h); searched_profile, when set,
+// receives the excess this call searched.
 MeasurementRow ReestimateLimbFrame(
     const std::vector<Eigen::Vector2d>& points_px,
     const FrameRecord& known_frame,
     const CameraModel& camera,
-    const LimbChainOptions& chain);
+    const LimbChainOptions& chain,
+    std::shared_ptr<const LimbExcessProfile> topography_profile = nullptr,
+    std::shared_ptr<const LimbExcessProfile>* searched_profile = nullptr);
 
 struct ImageCampaignSetup {
   std::shared_ptr<const ImageCampaignData> data;
@@ -172,6 +178,10 @@ struct ImageCampaignSetup {
                               // others act through the uncertainty model)
   // Scale each re-estimated covariance by its sigma_px_est^2 (see step 4).
   bool covariance_from_points = false;
+  // Search each frame's silhouette once, with the unperturbed camera and
+  // attitude, and interpolate it in every run (LimbExcessProfile) instead
+  // of searching again per run.
+  bool reuse_topography = true;
 
   // Throws limbnav::Error naming the field.
   void Check() const;
@@ -203,6 +213,10 @@ struct ImageMonteCarloOptions {
   double edge_sigma_px = 0.0;
   ImageErrorSources sources;
   UncertaintyModel uncertainty;  // Table 1 (before the switches)
+  bool reuse_topography = true;  // ImageCampaignSetup::reuse_topography
+  // The filter's tuning (process noise, gate, ...); edge_sigma_px is set
+  // from the field above.
+  FilterOptions filter;
   double window_start_h = 12.0;
   bool progress = true;
   int max_new_runs = 0;  // see CampaignOptions

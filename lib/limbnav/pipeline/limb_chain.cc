@@ -244,6 +244,7 @@ void EstimateFromLimbPoints(const std::vector<Eigen::Vector2d>& points_px,
   r.has_circle = false;
   r.topography_corrected = false;
   r.topography_excess_px = NAN;
+  r.topography_profile.reset();
   r.points_px = points_px;
   auto fail = [&](const std::string& status, const std::string& reason) {
     r.status = status;
@@ -308,6 +309,9 @@ void EstimateFromLimbPoints(const std::vector<Eigen::Vector2d>& points_px,
     LimbTerrainFrame terrain;
     terrain.dem = options.terrain.get();
     terrain.moon_fixed_from_cam = geometry.moon_fixed_from_cam;
+    terrain.profile = geometry.topography_profile.get();
+    auto recorded = std::make_shared<LimbExcessProfile>();
+    terrain.record = recorded.get();
     LimbTopographyStats stats;
     std::vector<Eigen::Vector3d> moved =
         RemoveLimbTopography(rays,
@@ -343,6 +347,10 @@ void EstimateFromLimbPoints(const std::vector<Eigen::Vector2d>& points_px,
       }
       r.topography_corrected = true;
       r.topography_excess_px = stats.mean_excess_px;
+      if (recorded->size() > 0) {
+        recorded->Finish();
+        r.topography_profile = std::move(recorded);
+      }
     }
   }
 

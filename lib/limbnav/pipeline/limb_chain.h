@@ -156,6 +156,10 @@ struct LimbFrameGeometry {
   // Moon-fixed from camera (MoonFixedFromCam: IAU orientation at the epoch
   // and the attitude knowledge); NaN: unknown.
   Eigen::Matrix3d moon_fixed_from_cam = Eigen::Matrix3d::Constant(NAN);
+  // The frame's silhouette excess found before (LimbFrameResult::
+  // topography_profile of an estimate from the same points): interpolated
+  // instead of searched (limb_topography.h). Null: search.
+  std::shared_ptr<const LimbExcessProfile> topography_profile;
 };
 LimbFrameGeometry LimbFrameGeometryOf(const FrameRecord& frame);
 
@@ -244,6 +248,9 @@ struct LimbFrameResult {
   // over the sphere along the points [px] (NaN when not applied).
   bool topography_corrected = false;
   double topography_excess_px = NAN;
+  // The excess of every ray the topography search ran on (null when it did
+  // not run), for LimbFrameGeometry::topography_profile.
+  std::shared_ptr<const LimbExcessProfile> topography_profile;
 
   // Baseline (circle in undistorted pixels -> range and direction).
   bool has_baseline = false;

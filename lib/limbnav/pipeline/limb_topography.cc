@@ -1,9 +1,12 @@
 #include "limbnav/pipeline/limb_topography.h"
 
-#include <Eigen/Geometry>
 #include <glog/logging.h>
+
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <utility>
 
 #include "limbnav/util/error.h"
 
@@ -48,14 +51,14 @@ class SilhouettePlane {
 }  // namespace
 
 void LimbTopographyOptions::Check() const {
-  LIMBNAV_REQUIRE(std::isfinite(step_rad) && step_rad > 0.0 && step_rad < 0.1,
-                  "limb topography: step_rad must be in (0, 0.1), got "
-                      << step_rad);
+  LIMBNAV_REQUIRE(
+      std::isfinite(step_rad) && step_rad > 0.0 && step_rad < 0.1,
+      "limb topography: step_rad must be in (0, 0.1), got " << step_rad);
   LIMBNAV_REQUIRE(std::isfinite(fine_step_rad) && fine_step_rad > 0.0 &&
                       fine_step_rad <= step_rad,
                   "limb topography: fine_step_rad must be in (0, step_rad], "
-                  "got " << fine_step_rad);
-
+                  "got "
+                      << fine_step_rad);
 }
 
 double SilhouetteExcessRad(const LimbTerrainFrame& terrain,
@@ -93,8 +96,8 @@ double SilhouetteExcessRad(const LimbTerrainFrame& terrain,
       if (r_max * std::cos(delta) < line_km) break;
       if (!have_bound || sign * (psi - bound_until) > 0.0) {
         double safe_km = 0.0;
-        bound_km =
-            dem.LocalMaxRadiusKm(r_min * plane.DirectionFixed(psi), 0, &safe_km);
+        bound_km = dem.LocalMaxRadiusKm(
+            r_min * plane.DirectionFixed(psi), 0, &safe_km);
         bound_until = psi + sign * safe_km / r_min;
         have_bound = true;
       }
@@ -133,6 +136,40 @@ double SilhouetteExcessRad(const LimbTerrainFrame& terrain,
   return best - beta0;
 }
 
+void LimbExcessProfile::Add(const Eigen::Vector3d& t_cam, double excess_rad) {
+  samples_.emplace_back(std::atan2(t_cam.y(), t_cam.x()), excess_rad);
+}
+
+void LimbExcessProfile::Finish() {
+  std::sort(samples_.begin(), samples_.end());
+}
+
+double LimbExcessProfile::ExcessRadAt(const Eigen::Vector3d& t_cam,
+                                      double max_gap_rad) const {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const int n = size();
+  if (n < 2) return nan;
+  const double phi = std::atan2(t_cam.y(), t_cam.x());
+  // First sample at or after phi; the bracket wraps around +-pi.
+  const auto it = std::lower_bound(
+      samples_.begin(), samples_.end(), std::make_pair(phi, -HUGE_VAL));
+  const int hi = static_cast<int>(it - samples_.begin()) % n;
+  const int lo = (hi + n - 1) % n;
+  const double two_pi = 2.0 * M_PI;
+  // Angular distances lo -> phi and phi -> hi, each in [0, 2 pi).
+  const double d_lo = std::remainder(phi - samples_[lo].first, two_pi);
+  const double d_hi = std::remainder(samples_[hi].first - phi, two_pi);
+  const double a = std::fabs(d_lo), b = std::fabs(d_hi);
+  if (std::min(a, b) > max_gap_rad) return nan;
+  if (a + b <= 0.0) return samples_[hi].second;
+  if (a > max_gap_rad || b > max_gap_rad) {
+    // Beyond the end of the sampled arc: the nearer sample.
+    return a < b ? samples_[lo].second : samples_[hi].second;
+  }
+  return samples_[lo].second +
+         (samples_[hi].second - samples_[lo].second) * (a / (a + b));
+}
+
 std::vector<Eigen::Vector3d> RemoveLimbTopography(
     const std::vector<Eigen::Vector3d>& rays_cam,
     const Eigen::Vector3d& moon_in_cam_km,
@@ -162,8 +199,15 @@ std::vector<Eigen::Vector3d> RemoveLimbTopography(
     }
     const Eigen::Vector3d t = across / sin_gamma;
     const double gamma = std::atan2(sin_gamma, s.dot(e));
-    const double excess =
-        SilhouetteExcessRad(terrain, moon_in_cam_km, t, radius_km, options);
+    double excess =
+        terrain.profile != nullptr
+            ? terrain.profile->ExcessRadAt(t, terrain.profile_max_gap_rad)
+            : std::numeric_limits<double>::quiet_NaN();
+    if (!std::isfinite(excess)) {
+      excess =
+          SilhouetteExcessRad(terrain, moon_in_cam_km, t, radius_km, options);
+      if (terrain.record != nullptr) terrain.record->Add(t, excess);
+    }
     const double g = gamma - excess;
     out.push_back(std::cos(g) * e + std::sin(g) * t);
     sum += excess;

@@ -63,11 +63,39 @@ struct LimbTopographyOptions {
   void Check() const;
 };
 
+// The silhouette excess beta_t - beta_0 sampled along one frame's limb, by
+// the position angle of t in the camera's x-y plane, phi = atan2(t_y, t_x).
+// A Monte Carlo run re-estimates the same limb points with a camera and an
+// attitude perturbed by arcseconds to an arcminute; the limb then moves by
+// under a kilometre along the Moon's surface, a tenth of the map's 7.6 km
+// posts, so the excess found once with the unperturbed geometry can be
+// interpolated instead of searched again (docs/mc.md measures the effect).
+class LimbExcessProfile {
+ public:
+  void Add(const Eigen::Vector3d& t_cam, double excess_rad);
+  // Sorts the samples by phi; call once after the last Add.
+  void Finish();
+  // The excess at t_cam, linear in phi between the two nearest samples
+  // (across +-pi); NaN when there are fewer than two samples or the nearer
+  // one is more than max_gap_rad away.
+  double ExcessRadAt(const Eigen::Vector3d& t_cam, double max_gap_rad) const;
+  int size() const { return static_cast<int>(samples_.size()); }
+
+ private:
+  std::vector<std::pair<double, double>> samples_;  // (phi, excess) [rad]
+};
+
 // The shape model and the Moon's orientation for one frame.
 struct LimbTerrainFrame {
   const LunarDem* dem = nullptr;
   // Moon-fixed (the map's frame, render/moon_orientation.h) from camera.
   Eigen::Matrix3d moon_fixed_from_cam = Eigen::Matrix3d::Identity();
+  // When set, each ray's excess is interpolated from it (max gap
+  // profile_max_gap_rad) and searched only where it has no sample near.
+  const LimbExcessProfile* profile = nullptr;
+  double profile_max_gap_rad = 0.05;
+  // When set, every searched excess is added to it (not finished).
+  LimbExcessProfile* record = nullptr;
 };
 
 // beta_t - beta_0 for the direction t_cam (unit, orthogonal to

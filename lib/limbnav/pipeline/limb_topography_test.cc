@@ -137,26 +137,101 @@ TEST(LimbTopography, UnusableFirstEstimateLeavesTheRays) {
   terrain.dem = dem.get();
   const std::vector<Eigen::Vector3d> rays = {Eigen::Vector3d(0.01, 0, 1)};
   LimbTopographyStats stats;
-  const auto out = RemoveLimbTopography(rays,
-                                        Eigen::Vector3d(0, 0, 1000.0),
-                                        kRadiusKm,
-                                        terrain,
-                                        {},
-                                        1.0,
-                                        &stats);
+  const auto out = RemoveLimbTopography(
+      rays, Eigen::Vector3d(0, 0, 1000.0), kRadiusKm, terrain, {}, 1.0, &stats);
   EXPECT_FALSE(stats.applied);
   EXPECT_EQ(out[0], rays[0]);
   RemoveLimbTopography(rays,
-                                        Eigen::Vector3d::Constant(NAN),
-                                        kRadiusKm,
-                                        terrain,
-                                        {},
-                                        1.0,
-                                        &stats);
+                       Eigen::Vector3d::Constant(NAN),
+                       kRadiusKm,
+                       terrain,
+                       {},
+                       1.0,
+                       &stats);
   EXPECT_FALSE(stats.applied);
   LimbTopographyOptions bad;
   bad.fine_step_rad = 2.0 * bad.step_rad;
   EXPECT_THROW(bad.Check(), Error);
+}
+
+TEST(LimbExcessProfile, InterpolatesLinearlyAcrossPlusMinusPi) {
+  // Samples of excess = 1e-4 * sin(phi) every 0.02 rad on an arc that
+  // crosses phi = +-pi; the linear interpolation error of a sine with
+  // spacing h is at most amplitude * h^2 / 8.
+  LimbExcessProfile profile;
+  auto t_at = [](double phi) {
+    return Eigen::Vector3d(std::cos(phi), std::sin(phi), 0.0);
+  };
+  for (double phi = 2.6; phi < 3.7; phi += 0.02) {
+    profile.Add(t_at(phi), 1e-4 * std::sin(phi));
+  }
+  profile.Finish();
+  const double bound = 1e-4 * 0.02 * 0.02 / 8.0 + 1e-15;
+  for (double phi = 2.61; phi < 3.68; phi += 0.013) {
+    const double got = profile.ExcessRadAt(t_at(phi), 0.05);
+    ASSERT_TRUE(std::isfinite(got)) << phi;
+    EXPECT_NEAR(got, 1e-4 * std::sin(phi), bound) << phi;
+  }
+  // Just past the ends: the nearer sample; far from every sample: none.
+  EXPECT_NEAR(
+      profile.ExcessRadAt(t_at(2.58), 0.05), 1e-4 * std::sin(2.6), 1e-15);
+  EXPECT_TRUE(std::isnan(profile.ExcessRadAt(t_at(0.0), 0.05)));
+  LimbExcessProfile one;
+  one.Add(t_at(1.0), 1e-4);
+  one.Finish();
+  EXPECT_TRUE(std::isnan(one.ExcessRadAt(t_at(1.0), 0.05)));
+}
+
+TEST(LimbExcessProfile, ReusedProfileMatchesTheSearch) {
+  // The excess recorded on one geometry, reused on a geometry rotated by
+  // 100 arcsec (Table 1's misalignment) with a first estimate moved by
+  // 20 km, against a fresh search on that geometry.
+  const std::shared_ptr<const LunarDem> dem = NavigationShapeModel();
+  const Eigen::Vector3d m(900.0, 400.0, 58000.0);
+  const Eigen::Vector3d e = m.normalized();
+  const Eigen::Vector3d x = e.unitOrthogonal();
+  const Eigen::Vector3d y = e.cross(x);
+  std::vector<Eigen::Vector3d> rays;
+  const double beta0 = std::asin(kRadiusKm / m.norm());
+  for (int k = 0; k < 90; ++k) {
+    const double th = -1.2 + 2.4 * k / 89;
+    const Eigen::Vector3d t = std::cos(th) * x + std::sin(th) * y;
+    rays.push_back(std::cos(beta0) * e + std::sin(beta0) * t);
+  }
+  LimbTerrainFrame terrain;
+  terrain.dem = dem.get();
+  terrain.moon_fixed_from_cam = SomeRotation(0.8, 0.5, 2.0);
+  LimbExcessProfile recorded;
+  terrain.record = &recorded;
+  RemoveLimbTopography(rays, m, kRadiusKm, terrain, {}, 1.0, nullptr);
+  recorded.Finish();
+  ASSERT_EQ(recorded.size(), 90);
+
+  const double rot_rad = 100.0 / 206264.806;
+  LimbTerrainFrame moved = terrain;
+  moved.record = nullptr;
+  moved.moon_fixed_from_cam =
+      terrain.moon_fixed_from_cam *
+      Eigen::AngleAxisd(rot_rad, Eigen::Vector3d(1, 2, 3).normalized())
+          .toRotationMatrix();
+  const Eigen::Vector3d m2 = m + Eigen::Vector3d(0.0, 0.0, 20.0);
+  const auto searched =
+      RemoveLimbTopography(rays, m2, kRadiusKm, moved, {}, 1.0, nullptr);
+  moved.profile = &recorded;
+  const auto reused =
+      RemoveLimbTopography(rays, m2, kRadiusKm, moved, {}, 1.0, nullptr);
+  double worst_km = 0.0, largest_km = 0.0;
+  for (size_t i = 0; i < rays.size(); ++i) {
+    const double shift = std::acos(std::min(1.0, searched[i].dot(rays[i])));
+    const double diff = std::acos(std::min(1.0, searched[i].dot(reused[i])));
+    worst_km = std::max(worst_km, diff * m.norm());
+    largest_km = std::max(largest_km, shift * m.norm());
+  }
+  // The correction itself is km (8.4 km at most here); the reuse changes
+  // it by 0.10 km at most, within the search's 0.15 km agreement with ray
+  // marching (SilhouetteMatchesRayMarching).
+  EXPECT_GT(largest_km, 1.0);
+  EXPECT_LT(worst_km, 0.15);
 }
 
 }  // namespace
