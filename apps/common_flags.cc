@@ -31,8 +31,9 @@ DEFINE_double(consider_radius_bias_px,
               -1.0,
               "Filter: 1 sigma [px] of a limb-radius bias common to all "
               "frames, carried as a consider parameter (not estimated); 0 "
-              "off; < 0: the configuration's (0.05 for default, its measured "
-              "radius-bias level; 0 for paper).");
+              "off; < 0: the configuration's (for default its measured "
+              "radius-bias level, 0.05 nominal and 0.15 over-exposed; 0 for "
+              "paper).");
 DEFINE_double(acc_tau_h,
               0.0,
               "Filter: Gauss-Markov time constant of a_r [h] (default 24).");
@@ -77,8 +78,9 @@ std::vector<double> ParseNumberListFlag(const char* flag,
   return values;
 }
 
-FilterOptions FilterOptionsFromFlags(const std::string& config) {
-  FilterOptions options = FilterOptionsForConfig(config);
+FilterOptions FilterOptionsFromFlags(const std::string& config,
+                                     const std::string& pipeline) {
+  FilterOptions options = FilterOptionsForConfig(config, pipeline);
   if (FLAGS_consider_radius_bias_px >= 0.0) {
     options.consider_radius_bias_px = FLAGS_consider_radius_bias_px;
   }

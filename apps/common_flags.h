@@ -29,8 +29,10 @@ std::vector<double> ParseNumberListFlag(const char* flag,
                                         const std::string& text);
 // FilterOptions defaults with the tuning flags (--bias_sigma_km,
 // --bias_tau_h, --acc_sigma_kms2, --acc_tau_h, --consider_radius_bias_px)
-// applied for limb-chain configuration `config`; checked.
-FilterOptions FilterOptionsFromFlags(const std::string& config);
+// applied for limb-chain configuration `config` on pipeline `pipeline`
+// (nominal or overexposed); checked.
+FilterOptions FilterOptionsFromFlags(const std::string& config,
+                                     const std::string& pipeline);
 
 }  // namespace limbnav
 

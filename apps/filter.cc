@@ -45,7 +45,7 @@ int FilterMain() {
   const std::filesystem::path results =
       dir / "results" / (FLAGS_images + "-" + FLAGS_config);
   FilterFilesOptions options;
-  options.filter = FilterOptionsFromFlags(FLAGS_config);
+  options.filter = FilterOptionsFromFlags(FLAGS_config, FLAGS_images);
   options.frames_csv = dir / "frames.csv";
   options.measurements_csv = FLAGS_measurements.empty()
                                  ? results / "measurements.csv"

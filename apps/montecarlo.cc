@@ -106,7 +106,9 @@ int MonteCarloMain() {
   options.threads = FLAGS_threads;
   options.edge_sigma_px = FLAGS_edge_sigma_px;
   options.covariance_from_points = CovarianceFromPointsFlag();
-  options.filter = FilterOptionsFromFlags(FLAGS_config);
+  // The sweep's sets are all over-exposed.
+  options.filter = FilterOptionsFromFlags(
+      FLAGS_config, sweep ? "overexposed" : options.input.Pipeline());
   options.reuse_topography = FLAGS_reuse_topography;
   options.sources = ImageErrorSources::WithOff(FLAGS_sources_off);
   options.window_start_h = FLAGS_window_start_h;

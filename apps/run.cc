@@ -49,7 +49,7 @@ int RunMain() {
     // As `limbnav filter --config default`: each measurement's covariance
     // from its points' own scatter, and the chain's radius bias considered.
     filter.covariance_from_points = true;
-    filter.filter = FilterOptionsForConfig("default");
+    filter.filter = FilterOptionsForConfig("default", set);
     filter.filter.edge_sigma_px = 1.0;
     filter.threads = 0;
     const FilterFilesSummary f = RunFilterFiles(filter);

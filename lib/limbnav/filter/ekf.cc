@@ -36,12 +36,13 @@ DynamicsOptions NavPointMassGravity() {
   return o;
 }
 
-FilterOptions FilterOptionsForConfig(const std::string& config) {
+FilterOptions FilterOptionsForConfig(const std::string& config,
+                                     const std::string& pipeline) {
   FilterOptions options;
   if (config == "default") {
     options.bias_sigma_km = Eigen::Vector3d(30.0, 30.0, 30.0);
     options.bias_tau_s = 0.6 * 3600.0;
-    options.consider_radius_bias_px = 0.05;
+    options.consider_radius_bias_px = pipeline == "overexposed" ? 0.15 : 0.05;
   }
   return options;
 }

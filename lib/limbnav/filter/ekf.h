@@ -62,9 +62,9 @@ struct FilterOptions {
   // range = R / sin(apparent half-angle)), a trajectory scale that the
   // dynamics barely observe over the arc; without it the filter averages
   // the frames' ranges as independent and becomes over-confident along the
-  // boresight. 0 (default) turns it off; FilterOptionsForConfig("default")
-  // sets 0.05 px, the chain's radius-bias level measured in
-  // docs/results.md (issue 4). Needs each epoch's limb_radius_px.
+  // boresight. 0 (default) turns it off; FilterOptionsForConfig sets the
+  // chain's radius-bias level measured in docs/results.md (issue 4). Needs
+  // each epoch's limb_radius_px.
   double consider_radius_bias_px = 0.0;
   // Edge-point noise [px] the estimator's covariance is scaled to (see the
   // header comment): 1 for nominal images, 50 for over-exposed ones.
@@ -121,13 +121,16 @@ struct NavEpoch {
   std::string measurement_status = "missing";
 };
 
-// The filter tuning for a limb-chain configuration. "paper": the defaults
-// above, the study's filter. "default": the tuning found with the 20-run
-// campaigns of docs/filter.md ("Tuning for the default chain") on the
-// nominal set: b with 30 km per camera axis and a 0.6 h time constant,
-// and the chain's 0.05 px radius bias as a consider parameter. Anything
-// else: the defaults.
-FilterOptions FilterOptionsForConfig(const std::string& config);
+// The filter tuning for a limb-chain configuration and its pipeline
+// ("nominal" or "overexposed"). "paper": the defaults above, the study's
+// filter. "default": the tuning found with the 20-run campaigns of
+// docs/filter.md ("Tuning for the default chain") on the nominal set: b
+// with 30 km per camera axis and a 0.6 h time constant, and the chain's
+// radius bias as a consider parameter at the level measured on that image
+// set (docs/results.md, issue 4): 0.05 px nominal, 0.15 px over-exposed.
+// Anything else: the defaults.
+FilterOptions FilterOptionsForConfig(const std::string& config,
+                                     const std::string& pipeline);
 
 // Where and how the filter starts.
 struct NavInitialState {
