@@ -39,6 +39,8 @@ ImageMonteCarloOptions BenchOptions() {
   o.input.images = set.substr(0, dash);
   o.input.config = dash == std::string::npos ? "default" : set.substr(dash + 1);
   o.runs = std::atoi(Env("LIMBNAV_BENCH_RUNS", "500").c_str());
+  // As `limbnav montecarlo`: the configuration's filter tuning.
+  o.filter = FilterOptionsForConfig(o.input.config, o.input.Pipeline());
   o.threads = 2;
   o.progress = false;
   o.out_dir = fs::temp_directory_path() /
@@ -71,7 +73,10 @@ const PreparedImageCampaign* Prepared(std::string* why) {
 }
 
 // The re-estimation of one run: every frame's limb points through the
-// perturbed camera (run 0's draw).
+// perturbed camera (run 0's draw). Arg 0: the silhouette searched for every
+// frame, as the campaign did before; arg 1: each frame's silhouette
+// profile, searched once beforehand with the unperturbed geometry (outside
+// the timing), reused, as the campaign does by default.
 void BM_ReestimateAllFrames(benchmark::State& state) {
   std::string why;
   const PreparedImageCampaign* prepared = Prepared(&why);
@@ -84,14 +89,27 @@ void BM_ReestimateAllFrames(benchmark::State& state) {
       prepared->campaign.uncertainty, prepared->campaign.seed, 0);
   const CameraModel camera = PerturbCamera(data.camera, p);
   const std::vector<FrameRecord> known = PerturbFrames(data.frames, p);
+  std::vector<std::shared_ptr<const LimbExcessProfile>> profiles(
+      data.frames.size());
+  if (state.range(0) == 1) {
+    for (std::size_t k = 0; k < data.frames.size(); ++k) {
+      if (data.points_px[k].empty()) continue;
+      ReestimateLimbFrame(data.points_px[k],
+                          data.frames[k],
+                          data.camera,
+                          data.chain,
+                          nullptr,
+                          &profiles[k]);
+    }
+  }
   int points = 0;
   for (const auto& v : data.points_px) points += static_cast<int>(v.size());
   for (auto _ : state) {
     int ok = 0;
     for (std::size_t k = 0; k < data.frames.size(); ++k) {
       if (data.points_px[k].empty()) continue;
-      const MeasurementRow row =
-          ReestimateLimbFrame(data.points_px[k], known[k], camera, data.chain);
+      const MeasurementRow row = ReestimateLimbFrame(
+          data.points_px[k], known[k], camera, data.chain, profiles[k]);
       ok += row.status == "ok";
     }
     benchmark::DoNotOptimize(ok);
@@ -103,7 +121,10 @@ void BM_ReestimateAllFrames(benchmark::State& state) {
                              benchmark::Counter::kInvert);
   state.counters["points"] = points;
 }
-BENCHMARK(BM_ReestimateAllFrames)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ReestimateAllFrames)
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond);
 
 // One filter run over all epochs on the image chain's measurements (the
 // re-estimate with the true camera, truth-free start as `limbnav filter`).

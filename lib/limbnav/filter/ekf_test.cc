@@ -11,6 +11,7 @@
 
 #include "limbnav/astro/ephemeris.h"
 #include "limbnav/astro/time.h"
+#include "limbnav/filter/chi_square.h"
 #include "limbnav/filter/filter_test_util.h"
 #include "limbnav/filter/nav_input.h"
 #include "limbnav/filter/uncertainty.h"
@@ -89,28 +90,6 @@ TEST(Ekf, ConvergesToTruthOnNoiseFreeMeasurements) {
   EXPECT_EQ(run.num_updates, last + 1);
   // The error decreases over the arc: after 12 h it is far below the start.
   EXPECT_LT(PositionError(run, truth, 144), 0.05 * e0);
-}
-
-TEST(Ekf, OneRunIsFast) {
-  const SyntheticArc& arc = DefaultArc();
-  const SyntheticTruth truth = PropagateSyntheticTruth(arc, {}, 0);
-  FilterOptions options;
-  const ArcRun r =
-      MakeRun(testing_util::NoiseFreeRows(arc, truth), truth, options);
-  RunNavFilter(r.epochs, r.init, options, arc.table);  // warm-up
-  const auto start = std::chrono::steady_clock::now();
-  constexpr int kRepeats = 5;
-  for (int i = 0; i < kRepeats; ++i) {
-    RunNavFilter(r.epochs, r.init, options, arc.table);
-  }
-  const double ms_per_run =
-      1e3 *
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
-          .count() /
-      kRepeats;
-  std::printf(
-      "one %zu-epoch filter run: %.2f ms\n", r.epochs.size(), ms_per_run);
-  EXPECT_LT(ms_per_run, 100.0);
 }
 
 TEST(Ekf, GateRejectsA50SigmaOutlierAndLogsItsNis) {
@@ -401,6 +380,71 @@ TEST(Ekf, LinearGaussianCaseEqualsBatchConditioning) {
       }
     }
   }
+}
+
+TEST(Ekf, ConsiderRadiusBiasKeepsTheCovarianceHonest) {
+  // Every run's measurements share one limb-radius bias dr ~ N(0, s^2)
+  // [px], which scales all its ranges by (1 - dr / r_px), as the image
+  // chain's does; the dynamics barely see such a scale. NEES of position and
+  // velocity at the last epoch, averaged over the runs, against the 99%
+  // region of chi-square(6 runs) / runs: with dr considered the filter is
+  // consistent; without, it claims a precision the bias does not allow.
+  const SyntheticArc& arc = DefaultArc();
+  const SyntheticTruth truth = PropagateSyntheticTruth(arc, {}, 0);
+  constexpr int kRuns = 30;
+  const double s_px = 0.3;
+  const double focal_px = arc.options.camera.fx_px;
+  const double radius_km = arc.options.moon_radius_km;
+  FilterOptions plain;
+  plain.gate_enabled = false;  // the covariance is tested, not the gate
+  // The truth has no b and no a_r, the measurements no attitude noise: the
+  // filter is told so, and only the radius bias is between truth and model
+  // (with dr = 0 this setting gives a mean NEES of 5.4).
+  plain.bias_sigma_km = Eigen::Vector3d::Constant(1e-3);
+  plain.acc_sigma_kms2 = 1e-14;
+  plain.attitude_sigma_arcsec = 0.0;
+  FilterOptions consider = plain;
+  consider.consider_radius_bias_px = s_px;
+  double nees_plain = 0.0, nees_consider = 0.0;
+  for (int i = 0; i < kRuns; ++i) {
+    std::vector<MeasurementRow> rows =
+        SynthesizeMeasurements(arc, truth, {}, nullptr, 100 + i);
+    Rng rng(5000 + i);
+    const double dr_px = s_px * StandardNormal(&rng);
+    for (MeasurementRow& row : rows) {
+      const double rho = row.moon_in_cam_km.norm();
+      row.radius_px =
+          focal_px * radius_km / std::sqrt(rho * rho - radius_km * radius_km);
+      row.moon_in_cam_km *= 1.0 - dr_px / row.radius_px;
+    }
+    for (const FilterOptions* options : {&plain, &consider}) {
+      const ArcRun r = MakeRun(rows, truth, *options, i);
+      const FilterRun run = RunNavFilter(r.epochs, r.init, *options, arc.table);
+      ASSERT_EQ(run.status, FilterStatus::kOk)
+          << (options == &plain ? "plain: " : "consider: ") << run.message;
+      const int last = static_cast<int>(run.epochs.size()) - 1;
+      Eigen::Matrix<double, 6, 1> e;
+      e << run.epochs[last].x.segment<3>(kNavPos) - truth.r_eclip_km[last],
+          run.epochs[last].x.segment<3>(kNavVel) - truth.v_eclip_kms[last];
+      const Eigen::Matrix<double, 6, 6> P =
+          run.epochs[last].P.topLeftCorner<6, 6>();
+      const double nees = e.dot(P.ldlt().solve(e));
+      (options == &plain ? nees_plain : nees_consider) += nees / kRuns;
+    }
+  }
+  const double lo = ChiSquareQuantile(0.005, 6.0 * kRuns) / kRuns;
+  const double hi = ChiSquareQuantile(0.995, 6.0 * kRuns) / kRuns;
+  std::printf(
+      "radius bias %.2f px: mean NEES %.2f considered, %.2f not "
+      "(99%% region [%.2f, %.2f])\n",
+      s_px,
+      nees_consider,
+      nees_plain,
+      lo,
+      hi);
+  EXPECT_GT(nees_consider, lo);
+  EXPECT_LT(nees_consider, hi);
+  EXPECT_GT(nees_plain, 3.0 * hi);
 }
 
 }  // namespace

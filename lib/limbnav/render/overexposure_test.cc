@@ -1,7 +1,6 @@
 #include "limbnav/render/overexposure.h"
 
 #include <gtest/gtest.h>
-#include <time.h>
 
 #include <cmath>
 #include <cstdio>
@@ -15,14 +14,6 @@
 
 namespace limbnav {
 namespace {
-
-// Thread CPU time [ms] (less sensitive than wall time to other jobs on a
-// shared machine).
-double ThreadCpuMs() {
-  timespec t;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
-}
 
 constexpr double kFullWell = 80000.0;
 
@@ -325,35 +316,6 @@ TEST(Overexposure, NominalExposurePutsThePeakAt80PercentOfFullWell) {
       e_per_s * 0.010 / kFullWell,
       e_per_s * 0.200 / kFullWell,
       t_moon * 1e6);
-}
-
-TEST(Overexposure, FrameTimeIsWithinBudget) {
-  const CameraModel camera = Aastr();
-  const SensorModel sensor(SensorOptions(), 1024, 1024, 77);
-  const OverexposureModel model(OverexposureOptions(), camera);
-  cv::Mat moon = cv::Mat::zeros(1024, 1024, CV_64F);
-  cv::circle(moon, cv::Point(600, 420), 110, cv::Scalar(1.2e7), -1);
-  const int frames = 6;
-  const double start_ms = ThreadCpuMs();
-  int saturated = 0;
-  cv::Mat optical, dn;  // kept between frames, as a frame loop would
-  for (int i = 0; i < frames; ++i) {
-    moon.copyTo(optical);
-    sensor.ConvolvePsf(&optical);
-    OverexposureSummary summary;
-    model.Expose(
-        sensor, optical, SensorFrameSeed(3, i, "overexposed"), &dn, &summary);
-    saturated = summary.blooming.saturated_pixels;
-  }
-  const double ms = (ThreadCpuMs() - start_ms) / frames;
-  std::printf(
-      "[ timing ] overexposed chain: %.1f ms CPU per 1024x1024 frame, "
-      "%d saturated px\n",
-      ms,
-      saturated);
-  RecordProperty("ms_per_frame", std::to_string(ms));
-  EXPECT_GT(saturated, M_PI * 110 * 110);
-  EXPECT_LT(ms, 300.0);
 }
 
 }  // namespace

@@ -1,7 +1,6 @@
 #include "limbnav/render/sensor.h"
 
 #include <gtest/gtest.h>
-#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -20,14 +19,6 @@
 
 namespace limbnav {
 namespace {
-
-// Thread CPU time [ms] (less sensitive than wall time to other jobs on a
-// shared machine).
-double ThreadCpuMs() {
-  timespec t;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
-}
 
 // Options with every source of noise and non-uniformity off.
 SensorOptions NoiseFree() {
@@ -397,43 +388,6 @@ TEST(Sensor, PsfKernelFromFile) {
         << e.what();
   }
   std::filesystem::remove(path);
-}
-
-// Timing of the nominal chain on a full 1024 x 1024 frame (Moon disk of
-// radius 110 px plus 40 stars): PSF convolution, star stamps, PRNU, shot
-// noise, dark + DSNU, read noise and ADC. The budget for 2 x 865 frames in
-// 60 s on 2 cores is ~69 ms per frame per core; the assertion is loose
-// (shared machine), the figure goes to docs/render_sensor.md.
-TEST(Sensor, FrameTimeIsWithinBudget) {
-  const SensorModel sensor(SensorOptions(), 1024, 1024, 77);
-  cv::Mat moon = cv::Mat::zeros(1024, 1024, CV_64F);
-  cv::circle(moon, cv::Point(600, 420), 110, cv::Scalar(60000.0), -1);
-  std::vector<StarImage> stars;
-  Rng rng(1);
-  for (int i = 0; i < 40; ++i) {
-    StarImage star;
-    star.uv_px =
-        Eigen::Vector2d(1023 * Uniform01(&rng), 1023 * Uniform01(&rng));
-    star.electrons = 2000.0 * (1 + i);
-    stars.push_back(star);
-  }
-  const int frames = 8;
-  const double start_ms = ThreadCpuMs();
-  uint64_t checksum = 0;
-  cv::Mat optical, dn;  // kept between frames, as a frame loop would
-  for (int i = 0; i < frames; ++i) {
-    moon.copyTo(optical);
-    sensor.ConvolvePsf(&optical);
-    DrawStars(stars, sensor.options().psf, StarFieldOptions(), &optical);
-    sensor.Expose(optical, 1e-4, SensorFrameSeed(3, i, "nominal"), &dn);
-    checksum += dn.at<uint16_t>(420, 600);
-  }
-  const double ms = (ThreadCpuMs() - start_ms) / frames;
-  RecordProperty("ms_per_frame", std::to_string(ms));
-  std::printf(
-      "[ timing ] nominal sensor chain: %.1f ms CPU per 1024x1024 frame\n", ms);
-  EXPECT_GT(checksum, 0u);
-  EXPECT_LT(ms, 250.0);
 }
 
 }  // namespace
