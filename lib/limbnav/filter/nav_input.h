@@ -28,37 +28,13 @@
 
 #include "limbnav/filter/ekf.h"
 #include "limbnav/io/frames_csv.h"
+#include "limbnav/io/measurements_csv.h"
 
 namespace limbnav {
 
-// One row of measurements.csv.
-struct MeasurementRow {
-  int frame = 0;
-  std::string status = "ok";
-  int n_segments = 0;
-  int n_edge_points = 0;
-  int n_inliers = 0;
-  int n_windows = 0;
-  int n_refined = 0;
-  double center_u_px = 0.0;
-  double center_v_px = 0.0;
-  double radius_px = 0.0;
-  Eigen::Vector3d moon_in_cam_km = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d cov_km2 = Eigen::Matrix3d::Identity();  // sigma_px = 1
-  double time_us = 0.0;
-  // The points' own scatter across the limb [px] (optional column written
-  // by the process stage; NaN when absent).
-  double sigma_px_est = std::numeric_limits<double>::quiet_NaN();
-  int line = 0;  // line in the file (0 when not read from a file)
-};
-
-std::vector<MeasurementRow> ReadMeasurementsCsv(
-    const std::filesystem::path& path);
-// Parses the text of a measurements.csv; `source` names it in messages.
-std::vector<MeasurementRow> ParseMeasurementsCsv(const std::string& text,
-                                                 const std::string& source);
-void WriteMeasurementsCsv(const std::filesystem::path& path,
-                          const std::vector<MeasurementRow>& rows);
+// measurements.csv (MeasurementRow, ReadMeasurementsCsv,
+// ParseMeasurementsCsv, WriteMeasurementsCsv) is read and written by
+// io/measurements_csv.h, with the input rules above.
 
 // Multiplies the covariance of every ok row by sigma_px_est^2, the
 // points' own scatter, so that the filter's edge_sigma_px becomes a factor

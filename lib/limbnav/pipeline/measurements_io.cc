@@ -12,9 +12,6 @@ namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 const char* const kAxes[3] = {"x", "y", "z"};
-const char* const kCovNames[6] = {"xx", "xy", "xz", "yy", "yz", "zz"};
-const int kCovRow[6] = {0, 0, 0, 1, 1, 2};
-const int kCovCol[6] = {0, 1, 2, 1, 2, 2};
 
 std::string Num(double v) { return FormatNumber(v); }
 std::string Num(double v, int digits) { return FormatNumber(v, digits); }
@@ -79,21 +76,7 @@ LimbMeasurementRow ToMeasurementRow(const LimbFrameResult& r) {
 
 const std::vector<std::string>& LimbMeasurementColumns() {
   static const std::vector<std::string> columns = [] {
-    std::vector<std::string> c = {"frame",
-                                  "status",
-                                  "n_segments",
-                                  "n_edge_points",
-                                  "n_inliers",
-                                  "n_windows",
-                                  "n_refined",
-                                  "center_u_px",
-                                  "center_v_px",
-                                  "radius_px"};
-    for (const char* a : kAxes)
-      c.push_back(std::string("moon_in_cam_") + a + "_km");
-    for (const char* n : kCovNames)
-      c.push_back(std::string("cov_") + n + "_km2");
-    c.push_back("time_us");
+    std::vector<std::string> c = MeasurementContractColumns();
     for (const char* extra : {"reason",
                               "n_points",
                               "n_independent",
@@ -129,21 +112,7 @@ void WriteLimbMeasurementsCsv(const std::filesystem::path& path,
                               const std::vector<LimbMeasurementRow>& rows) {
   CsvWriter writer(path, LimbMeasurementColumns());
   for (const LimbMeasurementRow& m : rows) {
-    std::vector<std::string> cells = {std::to_string(m.frame),
-                                      m.status,
-                                      std::to_string(m.n_segments),
-                                      std::to_string(m.n_edge_points),
-                                      std::to_string(m.n_inliers),
-                                      std::to_string(m.n_windows),
-                                      std::to_string(m.n_refined),
-                                      Num(m.center_u_px),
-                                      Num(m.center_v_px),
-                                      Num(m.radius_px)};
-    for (int i = 0; i < 3; ++i) cells.push_back(Num(m.moon_in_cam_km[i]));
-    for (int i = 0; i < 6; ++i) {
-      cells.push_back(Num(m.cov_km2(kCovRow[i], kCovCol[i])));
-    }
-    cells.push_back(Num(m.time_us, 1));
+    std::vector<std::string> cells = MeasurementContractCells(m);
     cells.push_back(CleanReason(m.reason));
     cells.push_back(std::to_string(m.n_points));
     cells.push_back(std::to_string(m.n_independent));
@@ -174,14 +143,10 @@ void WriteLimbMeasurementsCsv(const std::filesystem::path& path,
 std::vector<LimbMeasurementRow> ReadLimbMeasurementsCsv(
     const std::filesystem::path& path) {
   const CsvTable table = CsvTable::Load(path);
-  for (const char* required :
-       {"frame", "status", "center_u_px", "center_v_px", "radius_px"}) {
+  RequireMeasurementColumns(table);
+  for (const char* required : {"center_u_px", "center_v_px", "radius_px"}) {
     table.ColumnIndex(required);
   }
-  for (const char* a : kAxes)
-    table.ColumnIndex(std::string("moon_in_cam_") + a + "_km");
-  for (const char* n : kCovNames)
-    table.ColumnIndex(std::string("cov_") + n + "_km2");
   auto opt_int = [&](int row, const char* column) {
     return table.HasColumn(column) ? static_cast<int>(table.GetInt(row, column))
                                    : 0;
@@ -197,40 +162,15 @@ std::vector<LimbMeasurementRow> ReadLimbMeasurementsCsv(
   rows.reserve(table.num_rows());
   for (int row = 0; row < table.num_rows(); ++row) {
     LimbMeasurementRow m;
-    m.line = table.LineOf(row);
-    m.frame = static_cast<int>(table.GetInt(row, "frame"));
-    m.status = table.GetString(row, "status");
-    LIMBNAV_REQUIRE(!m.status.empty(),
-                    path.string() << ":" << m.line << ": empty status");
+    static_cast<MeasurementRow&>(m) = ParseMeasurementRow(
+        table, row, path.string(), rows.empty() ? nullptr : &rows.back());
     m.reason = opt_string(row, "reason");
-    m.n_segments = opt_int(row, "n_segments");
-    m.n_edge_points = opt_int(row, "n_edge_points");
-    m.n_inliers = opt_int(row, "n_inliers");
-    m.n_windows = opt_int(row, "n_windows");
-    m.n_refined = opt_int(row, "n_refined");
     m.n_points = opt_int(row, "n_points");
     m.n_independent = opt_int(row, "n_independent");
-    m.center_u_px = table.GetDoubleOrNan(row, "center_u_px");
-    m.center_v_px = table.GetDoubleOrNan(row, "center_v_px");
-    m.radius_px = table.GetDoubleOrNan(row, "radius_px");
     for (int i = 0; i < 3; ++i) {
-      m.moon_in_cam_km[i] = table.GetDoubleOrNan(
-          row, std::string("moon_in_cam_") + kAxes[i] + "_km");
       m.baseline_km[i] = opt_double(
           row, (std::string("baseline_") + kAxes[i] + "_km").c_str());
     }
-    for (int i = 0; i < 6; ++i) {
-      const double v = table.GetDoubleOrNan(
-          row, std::string("cov_") + kCovNames[i] + "_km2");
-      m.cov_km2(kCovRow[i], kCovCol[i]) = v;
-      m.cov_km2(kCovCol[i], kCovRow[i]) = v;
-    }
-    LIMBNAV_REQUIRE(
-        !m.ok() || (m.moon_in_cam_km.allFinite() && m.cov_km2.allFinite()),
-        path.string() << ":" << m.line << ": frame " << m.frame
-                      << " has status ok but NaN in moon_in_cam "
-                         "or cov");
-    m.sigma_px_est = opt_double(row, "sigma_px_est");
     m.alpha_sun_deg = opt_double(row, "alpha_sun_deg");
     m.scan = opt_string(row, "scan");
     m.arc_half_deg = opt_double(row, "arc_half_deg");
@@ -243,7 +183,6 @@ std::vector<LimbMeasurementRow> ReadLimbMeasurementsCsv(
     m.profile_shift_px = opt_double(row, "profile_shift_px");
     m.topography_excess_px = opt_double(row, "topography_excess_px");
     m.baseline_range_km = opt_double(row, "baseline_range_km");
-    m.time_us = opt_double(row, "time_us");
     m.time_str_us = opt_double(row, "time_str_us");
     m.time_segments_us = opt_double(row, "time_segments_us");
     m.time_windows_us = opt_double(row, "time_windows_us");

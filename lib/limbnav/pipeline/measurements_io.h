@@ -38,21 +38,17 @@
 #include <string>
 #include <vector>
 
+#include "limbnav/io/measurements_csv.h"
 #include "limbnav/pipeline/limb_chain.h"
 
 namespace limbnav {
 
-// One row of the process stage's measurements.csv.
-struct LimbMeasurementRow {
-  int frame = 0;
-  std::string status;
+// One row of the process stage's measurements.csv: the contract part
+// (io/measurements_csv.h, which sigma_px_est belongs to) and the
+// diagnostics.
+struct LimbMeasurementRow : MeasurementRow {
   std::string reason;
-  int n_segments = 0, n_edge_points = 0, n_inliers = 0, n_windows = 0,
-      n_refined = 0, n_points = 0, n_independent = 0;
-  double center_u_px = NAN, center_v_px = NAN, radius_px = NAN;
-  Eigen::Vector3d moon_in_cam_km = Eigen::Vector3d::Constant(NAN);
-  Eigen::Matrix3d cov_km2 = Eigen::Matrix3d::Constant(NAN);
-  double sigma_px_est = NAN;
+  int n_points = 0, n_independent = 0;
   double alpha_sun_deg = NAN;
   std::string scan;
   double arc_half_deg = NAN, arc_mid_deg = NAN;
@@ -63,11 +59,8 @@ struct LimbMeasurementRow {
   double topography_excess_px = NAN;  // mean terrain silhouette excess
   Eigen::Vector3d baseline_km = Eigen::Vector3d::Constant(NAN);
   double baseline_range_km = NAN;
-  double time_us = NAN, time_str_us = NAN, time_segments_us = NAN,
-         time_windows_us = NAN, time_correction_us = NAN,
-         time_estimate_us = NAN;
-  int line = 0;  // line in the file when read
-  bool ok() const { return status == "ok"; }
+  double time_str_us = NAN, time_segments_us = NAN, time_windows_us = NAN,
+         time_correction_us = NAN, time_estimate_us = NAN;
 };
 
 LimbMeasurementRow ToMeasurementRow(const LimbFrameResult& result);
@@ -78,7 +71,9 @@ const std::vector<std::string>& LimbMeasurementColumns();
 void WriteLimbMeasurementsCsv(const std::filesystem::path& path,
                               const std::vector<LimbMeasurementRow>& rows);
 // Reads a measurements.csv (this writer's or any with the contract
-// columns; the extra ones are optional). Errors name file, line, column.
+// columns and center_u_px, center_v_px, radius_px; the extra ones are
+// optional), with the rules of io/measurements_csv.h. Errors name file,
+// line, column.
 std::vector<LimbMeasurementRow> ReadLimbMeasurementsCsv(
     const std::filesystem::path& path);
 
