@@ -72,18 +72,22 @@ const PreparedImageCampaign* Prepared(std::string* why) {
   return prepared.get();
 }
 
+// Prepared(), or null after marking the benchmark skipped with the reason.
+const PreparedImageCampaign* PreparedOrSkip(benchmark::State& state) {
+  std::string why;
+  const PreparedImageCampaign* prepared = Prepared(&why);
+  if (prepared == nullptr) state.SkipWithError(why.c_str());
+  return prepared;
+}
+
 // The re-estimation of one run: every frame's limb points through the
 // perturbed camera (run 0's draw). Arg 0: the silhouette searched for every
 // frame, as the campaign did before; arg 1: each frame's silhouette
 // profile, searched once beforehand with the unperturbed geometry (outside
 // the timing), reused, as the campaign does by default.
 void BM_ReestimateAllFrames(benchmark::State& state) {
-  std::string why;
-  const PreparedImageCampaign* prepared = Prepared(&why);
-  if (prepared == nullptr) {
-    state.SkipWithError(why.c_str());
-    return;
-  }
+  const PreparedImageCampaign* prepared = PreparedOrSkip(state);
+  if (prepared == nullptr) return;
   const ImageCampaignData& data = *prepared->setup->data;
   const Perturbation p = DrawPerturbation(
       prepared->campaign.uncertainty, prepared->campaign.seed, 0);
@@ -129,12 +133,8 @@ BENCHMARK(BM_ReestimateAllFrames)
 // One filter run over all epochs on the image chain's measurements (the
 // re-estimate with the true camera, truth-free start as `limbnav filter`).
 void BM_FilterRunOnImageMeasurements(benchmark::State& state) {
-  std::string why;
-  const PreparedImageCampaign* prepared = Prepared(&why);
-  if (prepared == nullptr) {
-    state.SkipWithError(why.c_str());
-    return;
-  }
+  const PreparedImageCampaign* prepared = PreparedOrSkip(state);
+  if (prepared == nullptr) return;
   const ImageCampaignData& data = *prepared->setup->data;
   const FilterOptions& filter = prepared->setup->filter;
   std::vector<MeasurementRow> rows;
@@ -157,12 +157,8 @@ BENCHMARK(BM_FilterRunOnImageMeasurements)->Unit(benchmark::kMillisecond);
 // One whole run of the campaign (perturbation, re-estimation, epochs,
 // filter, evaluation), single thread.
 void BM_ImageRun(benchmark::State& state) {
-  std::string why;
-  const PreparedImageCampaign* prepared = Prepared(&why);
-  if (prepared == nullptr) {
-    state.SkipWithError(why.c_str());
-    return;
-  }
+  const PreparedImageCampaign* prepared = PreparedOrSkip(state);
+  if (prepared == nullptr) return;
   int i = 0;
   for (auto _ : state) {
     const Perturbation p = DrawPerturbation(
@@ -176,12 +172,8 @@ BENCHMARK(BM_ImageRun)->Unit(benchmark::kMillisecond);
 // The campaign (LIMBNAV_BENCH_RUNS runs, 500 by default) on 2 threads, from
 // an empty directory, statistics and files included; one iteration.
 void BM_Campaign2Threads(benchmark::State& state) {
-  std::string why;
-  const PreparedImageCampaign* prepared = Prepared(&why);
-  if (prepared == nullptr) {
-    state.SkipWithError(why.c_str());
-    return;
-  }
+  const PreparedImageCampaign* prepared = PreparedOrSkip(state);
+  if (prepared == nullptr) return;
   CampaignOptions options = prepared->campaign;
   options.threads = 2;
   for (auto _ : state) {
