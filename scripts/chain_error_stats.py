@@ -7,7 +7,9 @@ columns of DIR/frames.csv and prints, per camera axis:
     sigma (the covariance times sigma_px_est^2, as the filter takes it);
   - the boresight error as a fraction of the range (a range scale);
   - the autocorrelation of the error, mean removed, at lags in frames;
-  - the mean error over consecutive 12 h blocks (144 frames).
+  - the mean error over consecutive 12 h blocks (144 frames), and the
+    boresight error as the limb-radius error that would cause it,
+    -err_z * radius_px / range (frames.csv's true radius and range).
 These are the figures behind the filter tuning of docs/filter.md.
 
 Usage: /usr/bin/python3 scripts/chain_error_stats.py DIR [SET]
@@ -42,7 +44,7 @@ def main():
     axes = "xyz"
     if not frames or "moon_in_cam_x_km" not in next(iter(frames.values())):
         sys.exit(f"chain_error_stats: {frames_path} has no truth columns")
-    err_km, sigma_km, range_km = [], [], []
+    err_km, sigma_km, range_km, radius_px = [], [], [], []
     for r in meas:
         if r["status"] != "ok":
             continue
@@ -59,11 +61,13 @@ def main():
         err_km.append(est - tru)
         sigma_km.append(np.sqrt(var))
         range_km.append(np.linalg.norm(tru))
+        radius_px.append(float(truth["radius_px"]))
     if len(err_km) < 2 * max(LAGS):
         sys.exit(f"chain_error_stats: only {len(err_km)} ok rows in {meas_path}")
     e = np.array(err_km)
     s = np.array(sigma_km)
     rho = np.array(range_km)
+    r_px = np.array(radius_px)
     print(f"{meas_path}: {len(e)} ok frames")
     for i, a in enumerate(axes):
         print(f"  {a}: error mean {e[:, i].mean():+.2f} km, std "
@@ -85,6 +89,12 @@ def main():
         blocks = [e[k:k + BLOCK_FRAMES, i].mean()
                   for k in range(0, len(e), BLOCK_FRAMES)]
         print(f"    {a}: " + " ".join(f"{v:+.1f}" for v in blocks))
+    dr = -e[:, 2] * r_px / rho
+    blocks = [dr[k:k + BLOCK_FRAMES].mean()
+              for k in range(0, len(dr), BLOCK_FRAMES)]
+    print(f"  radius-equivalent of the boresight error [px]: mean "
+          f"{dr.mean():+.4f}, per 12 h block " +
+          " ".join(f"{v:+.4f}" for v in blocks))
 
 
 if __name__ == "__main__":
