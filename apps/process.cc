@@ -53,6 +53,11 @@ DEFINE_int32(correct_limb_profile,
              -1,
              "Limb-profile (bright rim) correction of the windows' points: 1 "
              "on, 0 off, -1 the configuration's default (on for default).");
+DEFINE_double(window_junction_margin_deg,
+              -1.0,
+              "Place the windows at least this far [deg] from the two ends "
+              "of the lit half-limb (the terminator junctions); < 0 the "
+              "configuration's (15).");
 DEFINE_bool(evaluate,
             false,
             "After processing, compare with the truth in frames.csv and write "
@@ -76,6 +81,7 @@ int ProcessMain() {
   options.limb_points = FLAGS_limb_points;
   options.correct_overexposure = FLAGS_correct_overexposure;
   options.correct_topography = FLAGS_correct_topography;
+  options.window_junction_margin_deg = FLAGS_window_junction_margin_deg;
   options.correct_limb_profile = FLAGS_correct_limb_profile;
   options.frames = ParseFrameList(FLAGS_frames);
   options.overlay_frames = ParseFrameList(FLAGS_overlay);

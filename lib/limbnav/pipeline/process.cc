@@ -186,6 +186,11 @@ void ProcessOptions::Check() const {
                   "process: correct_topography must be -1, 0 or 1");
   LIMBNAV_REQUIRE(correct_limb_profile >= -1 && correct_limb_profile <= 1,
                   "process: correct_limb_profile must be -1, 0 or 1");
+  LIMBNAV_REQUIRE(std::isfinite(window_junction_margin_deg) &&
+                      window_junction_margin_deg < 90.0,
+                  "process: window_junction_margin_deg must be < 90 (or < 0 "
+                  "for the config's), got "
+                      << window_junction_margin_deg);
   LIMBNAV_REQUIRE(!(!limb_points.empty() && !segments.empty()),
                   "process: give recorded segments or limb points, not both");
   LIMBNAV_REQUIRE(windows.empty() || !segments.empty(),
@@ -223,6 +228,10 @@ LimbChainOptions LimbChainOptionsForDataset(const ProcessOptions& options) {
   }
   if (options.correct_limb_profile >= 0) {
     chain.correct_limb_profile = options.correct_limb_profile == 1;
+  }
+  if (options.window_junction_margin_deg >= 0.0) {
+    chain.limb.windows.junction_margin_rad =
+        options.window_junction_margin_deg * M_PI / 180.0;
   }
   if (options.correct_topography == 0) {
     chain.terrain = nullptr;

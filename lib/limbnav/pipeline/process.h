@@ -66,6 +66,10 @@ struct ProcessOptions {
   // Limb-profile correction of the windows' points (limb_chain.h): -1 = the
   // config's, 0 = off, 1 = on.
   int correct_limb_profile = -1;
+  // Windows kept this far from the two ends of the lit half-limb (the
+  // junctions with the terminator) [deg]: < 0 = the config's (15; ip
+  // WindowsCycleOptions::junction_margin_rad), else in [0, 90).
+  double window_junction_margin_deg = -1.0;
   bool write_limb_points = true;    // limb_points/NNNN.csv of the ok frames
   std::vector<int> overlay_frames;  // overlays/NNNN.png (image input only)
   int threads = 1;                  // frames in parallel (0 = all cores)

@@ -148,6 +148,19 @@ TEST_F(SyntheticDataset, LimbPointsFilesRerunToTheSameEstimate) {
   }
 }
 
+TEST_F(SyntheticDataset, WindowJunctionMarginReachesTheWindowsCycle) {
+  ProcessOptions o = Options("default");
+  const double config_rad =
+      LimbChainOptionsForDataset(o).limb.windows.junction_margin_rad;
+  o.window_junction_margin_deg = 30.0;
+  EXPECT_NEAR(LimbChainOptionsForDataset(o).limb.windows.junction_margin_rad,
+              30.0 * M_PI / 180.0,
+              1e-15);
+  EXPECT_NEAR(config_rad, 15.0 * M_PI / 180.0, 1e-15);
+  o.window_junction_margin_deg = 90.0;
+  EXPECT_THROW(o.Check(), Error);
+}
+
 TEST_F(SyntheticDataset, RecordedStrOutputsGiveTheSameMeasurement) {
   const LimbChainOptions chain = LimbChainOptionsForDataset(Options("default"));
   SegmentFrames segments;
@@ -266,11 +279,15 @@ TEST_F(SyntheticDataset, WritesOverlaysOnRequest) {
 }
 
 // Runs of one disk, row by row, each pixel worth value_dn.
-void AddDiskRuns(const Eigen::Vector2d& c, double r, double value_dn,
+void AddDiskRuns(const Eigen::Vector2d& c,
+                 double r,
+                 double value_dn,
                  std::vector<Segment>* runs) {
   for (int v = static_cast<int>(std::ceil(c.y() - r));
-       v <= static_cast<int>(std::floor(c.y() + r)); ++v) {
-    const double w = std::sqrt(std::max(0.0, r * r - (v - c.y()) * (v - c.y())));
+       v <= static_cast<int>(std::floor(c.y() + r));
+       ++v) {
+    const double w =
+        std::sqrt(std::max(0.0, r * r - (v - c.y()) * (v - c.y())));
     const int c0 = static_cast<int>(std::lround(c.x() - w));
     const int c1 = static_cast<int>(std::lround(c.x() + w));
     if (c1 < c0) continue;
@@ -316,7 +333,8 @@ TEST(ProcessLimbFrame, OverexposedChainIgnoresAFaintGhost) {
     });
     for (const Segment& s : runs) set.segments.push_back(s);
   }
-  const Eigen::Vector3d sun_in_cam = Eigen::Vector3d(-1.0, 0.0, 0.2).normalized();
+  const Eigen::Vector3d sun_in_cam =
+      Eigen::Vector3d(-1.0, 0.0, 0.2).normalized();
   LimbFrameInput input;
   input.segments = &set;
   input.sun_in_cam = sun_in_cam;
