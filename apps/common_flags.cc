@@ -92,6 +92,19 @@ FilterOptions FilterOptionsFromFlags(const std::string& config,
                         << FLAGS_bias_sigma_km << "'");
     options.bias_sigma_km = Eigen::Vector3d(v[0], v[1], v[2]);
   }
+  for (double v : options.bias_sigma_km) {
+    LIMBNAV_REQUIRE(v >= 0.0,
+                    "--bias_sigma_km: sigmas must be >= 0, got '"
+                        << FLAGS_bias_sigma_km << "'");
+  }
+  auto positive_or_unset = [](const char* flag, double value) {
+    LIMBNAV_REQUIRE(std::isfinite(value) && value >= 0.0,
+                    "--" << flag << ": must be > 0 (0 or unset: the "
+                         << "configuration's), got " << value);
+  };
+  positive_or_unset("bias_tau_h", FLAGS_bias_tau_h);
+  positive_or_unset("acc_sigma_kms2", FLAGS_acc_sigma_kms2);
+  positive_or_unset("acc_tau_h", FLAGS_acc_tau_h);
   if (FLAGS_bias_tau_h != 0.0) options.bias_tau_s = 3600.0 * FLAGS_bias_tau_h;
   if (FLAGS_acc_sigma_kms2 != 0.0) {
     options.acc_sigma_kms2 = FLAGS_acc_sigma_kms2;

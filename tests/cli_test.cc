@@ -226,5 +226,31 @@ TEST(Cli, MonteCarloNeedsTheProcessStageAndValidRuns) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(Cli, FilterTuningFlagsAreChecked) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("limbnav_cli_tune_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  struct Case {
+    std::string flags, named;
+  };
+  for (const Case& c : {Case{"--bias_sigma_km 30,30", "--bias_sigma_km"},
+                        Case{"--bias_sigma_km 30,x,30", "'x'"},
+                        Case{"--bias_sigma_km 30,-1,30", "--bias_sigma_km"},
+                        Case{"--bias_tau_h -2", "--bias_tau_h"},
+                        Case{"--acc_tau_h nan", "--acc_tau_h"}}) {
+    for (const char* command : {"filter", "montecarlo"}) {
+      const CommandResult r =
+          RunLimbnav(std::string(command) + " --quiet " + c.flags +
+                     " --dataset " + dir.string());
+      EXPECT_EQ(r.exit_code, 2) << command << " " << c.flags << ": " << r.out;
+      EXPECT_NE(r.out.find(c.named), std::string::npos)
+          << command << " " << c.flags << ": " << r.out;
+      EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+    }
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "results")) << dir;
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace limbnav
