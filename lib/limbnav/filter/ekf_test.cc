@@ -92,6 +92,32 @@ TEST(Ekf, ConvergesToTruthOnNoiseFreeMeasurements) {
   EXPECT_LT(PositionError(run, truth, 144), 0.05 * e0);
 }
 
+TEST(Ekf, ConsiderParameterKeepsConvergenceOnNoiseFreeMeasurements) {
+  // The default config's tuning (consider radius bias, short b time
+  // constant) on exact measurements: the estimate still converges, and the
+  // reported sigma covers the error.
+  const SyntheticArc& arc = DefaultArc();
+  const SyntheticTruth truth = PropagateSyntheticTruth(arc, {}, 0);
+  const FilterOptions options = FilterOptionsForConfig("default", "nominal");
+  ASSERT_GT(options.consider_radius_bias_px, 0.0);
+  const ArcRun r =
+      MakeRun(testing_util::NoiseFreeRows(arc, truth), truth, options);
+  const FilterRun run = RunNavFilter(r.epochs, r.init, options, arc.table);
+  ASSERT_EQ(run.status, FilterStatus::kOk) << run.message;
+  const int last = static_cast<int>(run.epochs.size()) - 1;
+  const double e0 = (r.init.x.segment<3>(kNavPos) - truth.r_eclip_km[0]).norm();
+  const double ef = PositionError(run, truth, last);
+  const double sigma_f =
+      std::sqrt(run.epochs[last].P.block<3, 3>(kNavPos, kNavPos).trace());
+  std::printf(
+      "noise-free, default tuning: %.1f km -> %.3f km (sigma %.2f km)\n",
+      e0,
+      ef,
+      sigma_f);
+  EXPECT_LT(ef, 1e-3 * e0);
+  EXPECT_LT(ef, 3.0 * sigma_f);
+}
+
 TEST(Ekf, GateRejectsA50SigmaOutlierAndLogsItsNis) {
   const SyntheticArc& arc = DefaultArc();
   const SyntheticTruth truth = PropagateSyntheticTruth(arc, {}, 0);
