@@ -20,13 +20,14 @@ DEFINE_string(bias_sigma_km,
               "camera axis x,y,z [km] (default: the configuration's, "
               "30,30,30 for default, 30,30,150 for paper).");
 DEFINE_double(bias_tau_h,
-              0.0,
-              "Filter: Gauss-Markov time constant of b [h] (default: the "
-              "configuration's, 0.6 for default, 24 for paper).");
+              -1.0,
+              "Filter: Gauss-Markov time constant of b [h], > 0; < 0: the "
+              "configuration's (0.6 for default, 24 for paper).");
 DEFINE_double(acc_sigma_kms2,
-              0.0,
+              -1.0,
               "Filter: steady-state 1 sigma of the residual acceleration a_r "
-              "per axis [km/s^2] (default 1e-10).");
+              "per axis [km/s^2], >= 0 (0: no a_r process noise); < 0: the "
+              "configuration's (1e-10).");
 DEFINE_double(consider_radius_bias_px,
               -1.0,
               "Filter: 1 sigma [px] of a limb-radius bias common to all "
@@ -35,8 +36,9 @@ DEFINE_double(consider_radius_bias_px,
               "radius-bias level, 0.05 nominal and 0.15 over-exposed; 0 for "
               "paper).");
 DEFINE_double(acc_tau_h,
-              0.0,
-              "Filter: Gauss-Markov time constant of a_r [h] (default 24).");
+              -1.0,
+              "Filter: Gauss-Markov time constant of a_r [h], > 0; < 0: the "
+              "configuration's (24).");
 
 namespace limbnav {
 
@@ -81,7 +83,18 @@ std::vector<double> ParseNumberListFlag(const char* flag,
 FilterOptions FilterOptionsFromFlags(const std::string& config,
                                      const std::string& pipeline) {
   FilterOptions options = FilterOptionsForConfig(config, pipeline);
-  if (FLAGS_consider_radius_bias_px >= 0.0) {
+  // Each tuning flag: NaN is refused; < 0 (the default) keeps the
+  // configuration's value.
+  auto given = [](const char* flag, double value, bool zero_allowed) {
+    LIMBNAV_REQUIRE(std::isfinite(value),
+                    "--" << flag << ": expected a number, got " << value);
+    if (value < 0.0) return false;
+    LIMBNAV_REQUIRE(zero_allowed || value > 0.0,
+                    "--" << flag << ": must be > 0 (or < 0 for the "
+                         << "configuration's), got " << value);
+    return true;
+  };
+  if (given("consider_radius_bias_px", FLAGS_consider_radius_bias_px, true)) {
     options.consider_radius_bias_px = FLAGS_consider_radius_bias_px;
   }
   if (!FLAGS_bias_sigma_km.empty()) {
@@ -90,26 +103,22 @@ FilterOptions FilterOptionsFromFlags(const std::string& config,
     LIMBNAV_REQUIRE(v.size() == 3,
                     "--bias_sigma_km: expected three values x,y,z [km], got '"
                         << FLAGS_bias_sigma_km << "'");
+    for (double x : v) {
+      LIMBNAV_REQUIRE(x >= 0.0,
+                      "--bias_sigma_km: sigmas must be >= 0, got '"
+                          << FLAGS_bias_sigma_km << "'");
+    }
     options.bias_sigma_km = Eigen::Vector3d(v[0], v[1], v[2]);
   }
-  for (double v : options.bias_sigma_km) {
-    LIMBNAV_REQUIRE(v >= 0.0,
-                    "--bias_sigma_km: sigmas must be >= 0, got '"
-                        << FLAGS_bias_sigma_km << "'");
+  if (given("bias_tau_h", FLAGS_bias_tau_h, false)) {
+    options.bias_tau_s = 3600.0 * FLAGS_bias_tau_h;
   }
-  auto positive_or_unset = [](const char* flag, double value) {
-    LIMBNAV_REQUIRE(std::isfinite(value) && value >= 0.0,
-                    "--" << flag << ": must be > 0 (0 or unset: the "
-                         << "configuration's), got " << value);
-  };
-  positive_or_unset("bias_tau_h", FLAGS_bias_tau_h);
-  positive_or_unset("acc_sigma_kms2", FLAGS_acc_sigma_kms2);
-  positive_or_unset("acc_tau_h", FLAGS_acc_tau_h);
-  if (FLAGS_bias_tau_h != 0.0) options.bias_tau_s = 3600.0 * FLAGS_bias_tau_h;
-  if (FLAGS_acc_sigma_kms2 != 0.0) {
+  if (given("acc_sigma_kms2", FLAGS_acc_sigma_kms2, true)) {
     options.acc_sigma_kms2 = FLAGS_acc_sigma_kms2;
   }
-  if (FLAGS_acc_tau_h != 0.0) options.acc_tau_s = 3600.0 * FLAGS_acc_tau_h;
+  if (given("acc_tau_h", FLAGS_acc_tau_h, false)) {
+    options.acc_tau_s = 3600.0 * FLAGS_acc_tau_h;
+  }
   options.Check();
   return options;
 }

@@ -233,11 +233,13 @@ TEST(Cli, FilterTuningFlagsAreChecked) {
   struct Case {
     std::string flags, named;
   };
-  for (const Case& c : {Case{"--bias_sigma_km 30,30", "--bias_sigma_km"},
-                        Case{"--bias_sigma_km 30,x,30", "'x'"},
-                        Case{"--bias_sigma_km 30,-1,30", "--bias_sigma_km"},
-                        Case{"--bias_tau_h -2", "--bias_tau_h"},
-                        Case{"--acc_tau_h nan", "--acc_tau_h"}}) {
+  for (const Case& c :
+       {Case{"--bias_sigma_km 30,30", "--bias_sigma_km"},
+        Case{"--bias_sigma_km 30,x,30", "'x'"},
+        Case{"--bias_sigma_km 30,-1,30", "--bias_sigma_km"},
+        Case{"--bias_tau_h 0", "--bias_tau_h"},
+        Case{"--acc_tau_h nan", "--acc_tau_h"},
+        Case{"--consider_radius_bias_px nan", "--consider_radius_bias_px"}}) {
     for (const char* command : {"filter", "montecarlo"}) {
       const CommandResult r =
           RunLimbnav(std::string(command) + " --quiet " + c.flags +

@@ -276,7 +276,23 @@ FilterRun RunNavFilter(const std::vector<NavEpoch>& epochs,
   const double consider_var =
       options.consider_radius_bias_px * options.consider_radius_bias_px;
   const bool consider = consider_var > 0.0;
+  // C starts at zero: the initial state is drawn (Monte Carlo) or built
+  // from the first measurement, whose own radius bias is then neglected
+  // against P0 (10 % of the range).
   NavVector C = NavVector::Zero();
+  if (consider) {
+    for (const NavEpoch& e : epochs) {
+      LIMBNAV_REQUIRE(
+          !e.has_measurement ||
+              (std::isfinite(e.limb_radius_px) && e.limb_radius_px > 0.0),
+          "filter: frame " << e.frame
+                           << " has a measurement but no limb radius "
+                              "(radius_px), which the consider radius bias "
+                              "needs; give radius_px or set "
+                              "consider_radius_bias_px = 0 "
+                              "(--consider_radius_bias_px 0)");
+    }
+  }
   double t = epochs[initial.epoch_index].tdb_s;
   int consecutive_gated = 0;
 
@@ -349,10 +365,6 @@ FilterRun RunNavFilter(const std::vector<NavEpoch>& epochs,
         info = KalmanUpdateJoseph<kNavStateSize, 3>(
             out.innovation_km, H, R, gate, &x, &P);
       } else {
-        LIMBNAV_REQUIRE(
-            std::isfinite(e.limb_radius_px) && e.limb_radius_px > 0.0,
-            "filter: frame " << e.frame << " has no limb radius (radius_px), "
-                             << "needed by consider_radius_bias_px");
         // The augmented state [x, dr]: dr enters h through the range,
         // m = m_geo (1 - dr / r_px), and is not updated (num_consider 1).
         constexpr int kAug = kNavStateSize + 1;

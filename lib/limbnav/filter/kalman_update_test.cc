@@ -93,16 +93,20 @@ TEST(KalmanUpdate, ConsiderParameterGivesTheTrueErrorVariance) {
   H << 1.0, 1.0;
   Eigen::Matrix<double, 1, 1> R, nu;
   R << r;
-  double plain = p0;  // the same without c
+  // The same measurements to a filter that does not know c.
+  Eigen::Matrix<double, 1, 1> x_plain, P_plain, H_plain;
+  x_plain << 0.0;
+  P_plain << p0;
+  H_plain << 1.0;
   for (int k = 0; k < n; ++k) {
     nu << 1.0;
     const KalmanUpdateInfo info =
         KalmanUpdateJoseph<2, 1>(nu, H, R, HUGE_VAL, &x, &P, nullptr, 1);
     ASSERT_EQ(info.outcome, KalmanUpdateOutcome::kApplied);
-    plain = plain * r / (plain + r);
+    KalmanUpdateJoseph<1, 1>(nu, H_plain, R, HUGE_VAL, &x_plain, &P_plain);
   }
   EXPECT_NEAR(P(0, 0), s2 + r / n, 1e-6);
-  EXPECT_NEAR(plain, r / n, 1e-6);
+  EXPECT_NEAR(P_plain(0, 0), r / n, 1e-6);
   // The consider parameter is neither estimated nor its variance reduced.
   EXPECT_EQ(x(1), 0.0);
   EXPECT_EQ(P(1, 1), s2);

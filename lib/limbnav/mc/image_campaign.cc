@@ -346,7 +346,6 @@ std::string ImageCampaignSetup::Describe() const {
      << " solver=" << static_cast<int>(data->chain.estimator.solver)
      << " radius=" << data->chain.moon_radius_km
      << " topography=" << (data->chain.terrain != nullptr)
-     << " reuse_topography=" << reuse_topography
      << "; sources_off=" << sources.OffNames()
      << " covariance_from_points=" << covariance_from_points
      << "; filter acc=" << filter.acc_sigma_kms2 << "/" << filter.acc_tau_s
@@ -361,6 +360,11 @@ std::string ImageCampaignSetup::Describe() const {
   // fingerprints of earlier campaigns still match.
   if (filter.consider_radius_bias_px > 0.0) {
     os << " consider_radius_bias_px=" << filter.consider_radius_bias_px;
+  }
+  // Only where it changes the runs: with a shape model and reuse on (a
+  // campaign without reuse computes what the earlier ones did).
+  if (data->chain.terrain != nullptr && reuse_topography) {
+    os << " reuse_topography=1";
   }
   return os.str();
 }

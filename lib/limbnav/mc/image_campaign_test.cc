@@ -260,6 +260,62 @@ TEST(ReestimateLimbFrame, FollowsThePerturbedCameraAnalytically) {
               0.02 * 0.5 / camera.fx_px);
 }
 
+// The campaign searches each frame's silhouette once and reuses it in the
+// runs. Reused with the same camera it gives the searched estimate; with a
+// perturbed camera and attitude, nearly the estimate of a fresh search.
+TEST(ReestimateLimbFrame, ReusedSilhouetteProfileMatchesTheSearch) {
+  const CameraModel camera = CameraModel::FromFov(1024, 1024, 20.0 * kDegToRad);
+  const double rho_km = 60000.0;
+  const double radius_px =
+      camera.fx_px * std::tan(std::asin(kMoonRadiusKm / rho_km));
+  std::vector<Eigen::Vector2d> points;
+  for (int i = 0; i < 180; ++i) {
+    const double a = M_PI * i / 179.0;
+    points.emplace_back(camera.cx_px + radius_px * std::cos(a),
+                        camera.cy_px + radius_px * std::sin(a));
+  }
+  const FrameRecord frame = Arc().frames[12];
+  const LimbChainOptions chain = MakeLimbChainOptions("default", "nominal");
+  ASSERT_NE(chain.terrain, nullptr);
+  LimbChainOptions no_terrain = chain;
+  no_terrain.terrain = nullptr;
+
+  std::shared_ptr<const LimbExcessProfile> profile;
+  const MeasurementRow searched =
+      ReestimateLimbFrame(points, frame, camera, chain, nullptr, &profile);
+  ASSERT_EQ(searched.status, "ok");
+  ASSERT_NE(profile, nullptr);
+  EXPECT_EQ(profile->size(), static_cast<int>(points.size()));
+  const MeasurementRow reused =
+      ReestimateLimbFrame(points, frame, camera, chain, profile);
+  EXPECT_LT((reused.moon_in_cam_km - searched.moon_in_cam_km).norm(), 1e-6);
+  const MeasurementRow sphere =
+      ReestimateLimbFrame(points, frame, camera, no_terrain);
+  const double terrain_km =
+      (searched.moon_in_cam_km - sphere.moon_in_cam_km).norm();
+
+  // A Table 1 draw: perturbed camera and attitude knowledge.
+  Perturbation p;
+  p.focal_length_error_px = 1.0;
+  p.principal_point_error_px = Eigen::Vector2d(0.5, -0.5);
+  p.misalignment_rad = Eigen::Vector3d(2e-4, -3e-4, 4e-4);  // ~100 arcsec
+  const CameraModel camera_p = PerturbCamera(camera, p);
+  const FrameRecord frame_p = PerturbFrames({frame}, p).front();
+  const MeasurementRow fresh =
+      ReestimateLimbFrame(points, frame_p, camera_p, chain);
+  const MeasurementRow reused_p =
+      ReestimateLimbFrame(points, frame_p, camera_p, chain, profile);
+  const double reuse_km =
+      (reused_p.moon_in_cam_km - fresh.moon_in_cam_km).norm();
+  std::printf(
+      "terrain moves the estimate by %.2f km; reuse under a Table 1 "
+      "draw changes it by %.3f km\n",
+      terrain_km,
+      reuse_km);
+  EXPECT_GT(terrain_km, 1.0);
+  EXPECT_LT(reuse_km, 0.05 * terrain_km);
+}
+
 TEST(ImageCampaign, MissingLimbPointsNameTheDirectoryAndTheProcessStage) {
   const fs::path dir = TempDir("missing");
   fs::create_directories(dir);

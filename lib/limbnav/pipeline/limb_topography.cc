@@ -156,10 +156,15 @@ double LimbExcessProfile::ExcessRadAt(const Eigen::Vector3d& t_cam,
   const int hi = static_cast<int>(it - samples_.begin()) % n;
   const int lo = (hi + n - 1) % n;
   const double two_pi = 2.0 * M_PI;
-  // Angular distances lo -> phi and phi -> hi, each in [0, 2 pi).
-  const double d_lo = std::remainder(phi - samples_[lo].first, two_pi);
-  const double d_hi = std::remainder(samples_[hi].first - phi, two_pi);
-  const double a = std::fabs(d_lo), b = std::fabs(d_hi);
+  // Forward angular distances lo -> phi and phi -> hi, each in [0, 2 pi)
+  // (with a single bracket around the circle when phi is outside the
+  // sampled arc).
+  auto forward = [two_pi](double from, double to) {
+    const double d = std::fmod(to - from, two_pi);
+    return d < 0.0 ? d + two_pi : d;
+  };
+  const double a = forward(samples_[lo].first, phi);
+  const double b = forward(phi, samples_[hi].first);
   if (std::min(a, b) > max_gap_rad) return nan;
   if (a + b <= 0.0) return samples_[hi].second;
   if (a > max_gap_rad || b > max_gap_rad) {

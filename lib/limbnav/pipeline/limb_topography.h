@@ -93,7 +93,9 @@ struct LimbTerrainFrame {
   // When set, each ray's excess is interpolated from it (max gap
   // profile_max_gap_rad) and searched only where it has no sample near.
   const LimbExcessProfile* profile = nullptr;
-  double profile_max_gap_rad = 0.05;
+  // 0.02 rad is about 2 px of arc at the shortest range; a run moves a
+  // point by under 0.006 rad of position angle (0.5 px of centre error).
+  double profile_max_gap_rad = 0.02;
   // When set, every searched excess is added to it (not finished).
   LimbExcessProfile* record = nullptr;
 };
