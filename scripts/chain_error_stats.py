@@ -7,6 +7,8 @@ columns of DIR/frames.csv and prints, per camera axis:
     sigma (the covariance times sigma_px_est^2, as the filter takes it);
   - the boresight error as a fraction of the range (a range scale);
   - the autocorrelation of the error, mean removed, at lags in frames;
+  - the error across the line of sight, split into the component towards
+    the Sun (projected on the sky) and the one perpendicular to it;
   - the mean error over consecutive 12 h blocks (144 frames), and the
     boresight error as the limb-radius error that would cause it,
     -err_z * radius_px / range (frames.csv's true radius and range).
@@ -44,7 +46,7 @@ def main():
     axes = "xyz"
     if not frames or "moon_in_cam_x_km" not in next(iter(frames.values())):
         sys.exit(f"chain_error_stats: {frames_path} has no truth columns")
-    err_km, sigma_km, range_km, radius_px = [], [], [], []
+    err_km, sigma_km, range_km, radius_px, sun_km = [], [], [], [], []
     for r in meas:
         if r["status"] != "ok":
             continue
@@ -62,6 +64,14 @@ def main():
         sigma_km.append(np.sqrt(var))
         range_km.append(np.linalg.norm(tru))
         radius_px.append(float(truth["radius_px"]))
+        # The error across the line of sight, along the Sun's direction
+        # projected on the sky and perpendicular to it.
+        los = tru / np.linalg.norm(tru)
+        sun = np.array([float(truth[f"sun_in_cam_{a}"]) for a in axes])
+        sun_sky = sun - sun.dot(los) * los
+        sun_sky /= np.linalg.norm(sun_sky)
+        across = np.cross(los, sun_sky)
+        sun_km.append([(est - tru).dot(sun_sky), (est - tru).dot(across)])
     if len(err_km) < 2 * max(LAGS):
         sys.exit(f"chain_error_stats: only {len(err_km)} ok rows in {meas_path}")
     e = np.array(err_km)
@@ -89,6 +99,14 @@ def main():
         blocks = [e[k:k + BLOCK_FRAMES, i].mean()
                   for k in range(0, len(e), BLOCK_FRAMES)]
         print(f"    {a}: " + " ".join(f"{v:+.1f}" for v in blocks))
+    sk = np.array(sun_km)
+    print("  error across the line of sight [km]: towards the Sun "
+          f"{sk[:, 0].mean():+.2f} +- {sk[:, 0].std():.2f}, perpendicular "
+          f"{sk[:, 1].mean():+.2f} +- {sk[:, 1].std():.2f}")
+    blocks = [sk[k:k + BLOCK_FRAMES, 0].mean()
+              for k in range(0, len(sk), BLOCK_FRAMES)]
+    print("    towards the Sun, per 12 h block: " +
+          " ".join(f"{v:+.2f}" for v in blocks))
     dr = -e[:, 2] * r_px / rho
     blocks = [dr[k:k + BLOCK_FRAMES].mean()
               for k in range(0, len(dr), BLOCK_FRAMES)]
