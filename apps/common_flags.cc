@@ -35,6 +35,11 @@ DEFINE_double(consider_radius_bias_px,
               "off; < 0: the configuration's (for default its measured "
               "radius-bias level, 0.05 nominal and 0.15 over-exposed; 0 for "
               "paper).");
+DEFINE_double(consider_sun_offset_px,
+              -1.0,
+              "Filter: 1 sigma [px] of a limb-centre shift towards the Sun, "
+              "common to all frames, carried as a consider parameter; 0 off; "
+              "< 0: the configuration's.");
 DEFINE_double(acc_tau_h,
               -1.0,
               "Filter: Gauss-Markov time constant of a_r [h], > 0; < 0: the "
@@ -96,6 +101,9 @@ FilterOptions FilterOptionsFromFlags(const std::string& config,
   };
   if (given("consider_radius_bias_px", FLAGS_consider_radius_bias_px, true)) {
     options.consider_radius_bias_px = FLAGS_consider_radius_bias_px;
+  }
+  if (given("consider_sun_offset_px", FLAGS_consider_sun_offset_px, true)) {
+    options.consider_sun_offset_px = FLAGS_consider_sun_offset_px;
   }
   if (!FLAGS_bias_sigma_km.empty()) {
     const std::vector<double> v =

@@ -36,13 +36,20 @@ DynamicsOptions NavPointMassGravity() {
   return o;
 }
 
+namespace {
+// The IAU mean radius of the Moon (Archinal et al. 2011) [km], for the
+// km-per-pixel scale of the consider parameters.
+constexpr double kConsiderMoonRadiusKm = 1737.4;
+}  // namespace
+
 FilterOptions FilterOptionsForConfig(const std::string& config,
                                      const std::string& pipeline) {
   FilterOptions options;
   if (config == "default") {
+    const bool overexposed = pipeline == "overexposed";
     options.bias_sigma_km = Eigen::Vector3d(30.0, 30.0, 30.0);
     options.bias_tau_s = 0.6 * 3600.0;
-    options.consider_radius_bias_px = pipeline == "overexposed" ? 0.15 : 0.05;
+    options.consider_radius_bias_px = overexposed ? 0.15 : 0.05;
   }
   return options;
 }
@@ -65,6 +72,9 @@ void FilterOptions::Check() const {
                     "filter: bias_sigma_km[" << i << "] = " << bias_sigma_km[i]
                                              << " must be >= 0");
   }
+  LIMBNAV_REQUIRE(nonnegative(consider_sun_offset_px),
+                  "filter: consider_sun_offset_px = " << consider_sun_offset_px
+                                                      << " must be >= 0");
   LIMBNAV_REQUIRE(nonnegative(consider_radius_bias_px),
                   "filter: consider_radius_bias_px = "
                       << consider_radius_bias_px << " must be >= 0");
@@ -273,13 +283,17 @@ FilterRun RunNavFilter(const std::vector<NavEpoch>& epochs,
   NavVector x = initial.x;
   NavMatrix P = 0.5 * (initial.P + initial.P.transpose());
   // Consider radius bias: its variance and its cross-covariance with x.
-  const double consider_var =
-      options.consider_radius_bias_px * options.consider_radius_bias_px;
-  const bool consider = consider_var > 0.0;
+  // Consider parameters [dr, ds] (px): the radius bias and the limb offset
+  // towards the Sun; their variances and cross-covariance with x.
+  const Eigen::Vector2d consider_var(
+      options.consider_radius_bias_px * options.consider_radius_bias_px,
+      options.consider_sun_offset_px * options.consider_sun_offset_px);
+  const bool consider = consider_var.maxCoeff() > 0.0;
   // C starts at zero: the initial state is drawn (Monte Carlo) or built
   // from the first measurement, whose own radius bias is then neglected
   // against P0 (10 % of the range).
-  NavVector C = NavVector::Zero();
+  Eigen::Matrix<double, kNavStateSize, 2> C =
+      Eigen::Matrix<double, kNavStateSize, 2>::Zero();
   if (consider) {
     for (const NavEpoch& e : epochs) {
       LIMBNAV_REQUIRE(
@@ -287,10 +301,10 @@ FilterRun RunNavFilter(const std::vector<NavEpoch>& epochs,
               (std::isfinite(e.limb_radius_px) && e.limb_radius_px > 0.0),
           "filter: frame " << e.frame
                            << " has a measurement but no limb radius "
-                              "(radius_px), which the consider radius bias "
-                              "needs; give radius_px or set "
-                              "consider_radius_bias_px = 0 "
-                              "(--consider_radius_bias_px 0)");
+                              "(radius_px), which the consider parameters "
+                              "need; give radius_px or set their sigmas "
+                              "to 0 (--consider_radius_bias_px 0 "
+                              "--consider_sun_offset_px 0)");
     }
   }
   double t = epochs[initial.epoch_index].tdb_s;
@@ -367,23 +381,34 @@ FilterRun RunNavFilter(const std::vector<NavEpoch>& epochs,
       } else {
         // The augmented state [x, dr]: dr enters h through the range,
         // m = m_geo (1 - dr / r_px), and is not updated (num_consider 1).
-        constexpr int kAug = kNavStateSize + 1;
+        // ds moves the limb's centre towards the Sun's direction on the
+        // sky by ds px, i.e. m by (rho / f) ds along it, with rho / f =
+        // R / r_px to first order (r_px = f R / rho).
+        constexpr int kAug = kNavStateSize + 2;
         Eigen::Matrix<double, kAug, kAug> Pa;
         Pa.topLeftCorner<kNavStateSize, kNavStateSize>() = P;
-        Pa.topRightCorner<kNavStateSize, 1>() = C;
-        Pa.bottomLeftCorner<1, kNavStateSize>() = C.transpose();
-        Pa(kNavStateSize, kNavStateSize) = consider_var;
+        Pa.topRightCorner<kNavStateSize, 2>() = C;
+        Pa.bottomLeftCorner<2, kNavStateSize>() = C.transpose();
+        Pa.bottomRightCorner<2, 2>() = consider_var.asDiagonal();
+        const Eigen::Vector3d m_geo = z_pred - x.segment<3>(kNavBias);
+        const Eigen::Vector3d los = m_geo.normalized();
+        const Eigen::Vector3d sun =
+            (e.cam_from_eclip * (env.sun_km - env.moon_km)).normalized();
+        Eigen::Vector3d sun_sky = sun - sun.dot(los) * los;
+        sun_sky = sun_sky.norm() > 1e-9 ? sun_sky.normalized()
+                                        : Eigen::Vector3d::Zero();
         Eigen::Matrix<double, 3, kAug> Ha;
         Ha.leftCols<kNavStateSize>() = H;
-        Ha.col(kNavStateSize) =
-            -(z_pred - x.segment<3>(kNavBias)) / e.limb_radius_px;
+        Ha.col(kNavStateSize) = -m_geo / e.limb_radius_px;
+        Ha.col(kNavStateSize + 1) =
+            (kConsiderMoonRadiusKm / e.limb_radius_px) * sun_sky;
         Eigen::Matrix<double, kAug, 1> xa;
-        xa << x, 0.0;
+        xa << x, 0.0, 0.0;
         info = KalmanUpdateJoseph<kAug, 3>(
-            out.innovation_km, Ha, R, gate, &xa, &Pa, nullptr, 1);
+            out.innovation_km, Ha, R, gate, &xa, &Pa, nullptr, 2);
         x = xa.head<kNavStateSize>();
         P = Pa.topLeftCorner<kNavStateSize, kNavStateSize>();
-        C = Pa.topRightCorner<kNavStateSize, 1>();
+        C = Pa.topRightCorner<kNavStateSize, 2>();
       }
       out.nis = info.nis;
       switch (info.outcome) {

@@ -66,6 +66,11 @@ struct FilterOptions {
   // chain's radius-bias level measured in docs/results.md (issue 4). Needs
   // each epoch's limb_radius_px.
   double consider_radius_bias_px = 0.0;
+  // Second consider parameter: 1 sigma [px] of a shift of the limb's
+  // centre towards the Sun's direction on the sky, common to all frames
+  // (the lit half-arc's share of the chain's bias). The STR's roll changes
+  // from frame to frame, so b, in camera axes, cannot hold it. 0 = off.
+  double consider_sun_offset_px = 0.0;
   // Edge-point noise [px] the estimator's covariance is scaled to (see the
   // header comment): 1 for nominal images, 50 for over-exposed ones.
   double edge_sigma_px = 1.0;

@@ -473,5 +473,67 @@ TEST(Ekf, ConsiderRadiusBiasKeepsTheCovarianceHonest) {
   EXPECT_GT(nees_plain, 3.0 * hi);
 }
 
+TEST(Ekf, ConsiderSunOffsetKeepsTheCovarianceHonest) {
+  // As above, with a limb-centre shift ds ~ N(0, s^2) [px] towards the
+  // Sun's direction on the sky, common to a run's frames: it moves every
+  // measurement by (R / r_px) ds along that direction. The STR's roll
+  // differs from frame to frame, so in camera axes the shift points a new
+  // way every frame.
+  const SyntheticArc& arc = DefaultArc();
+  const SyntheticTruth truth = PropagateSyntheticTruth(arc, {}, 0);
+  constexpr int kRuns = 30;
+  const double s_px = 0.3;
+  const double radius_km = arc.options.moon_radius_km;
+  FilterOptions plain;
+  plain.gate_enabled = false;
+  plain.bias_sigma_km = Eigen::Vector3d::Constant(1e-3);
+  plain.acc_sigma_kms2 = 1e-14;
+  plain.attitude_sigma_arcsec = 0.0;
+  FilterOptions consider = plain;
+  consider.consider_sun_offset_px = s_px;
+  double nees_plain = 0.0, nees_consider = 0.0;
+  for (int i = 0; i < kRuns; ++i) {
+    std::vector<MeasurementRow> rows =
+        SynthesizeMeasurements(arc, truth, {}, nullptr, 300 + i);
+    Rng rng(7000 + i);
+    const double ds_px = s_px * StandardNormal(&rng);
+    for (size_t k = 0; k < rows.size(); ++k) {
+      MeasurementRow& row = rows[k];
+      const Eigen::Vector3d los = truth.moon_in_cam_km[k].normalized();
+      // The Sun's direction (from the spacecraft; seen from the Moon it
+      // differs by under 0.2 deg).
+      const Eigen::Vector3d& sun = arc.frames[k].sun_in_cam;
+      const Eigen::Vector3d sky = (sun - sun.dot(los) * los).normalized();
+      row.moon_in_cam_km += (radius_km / row.radius_px) * ds_px * sky;
+    }
+    for (const FilterOptions* options : {&plain, &consider}) {
+      const ArcRun r = MakeRun(rows, truth, *options, i);
+      const FilterRun run = RunNavFilter(r.epochs, r.init, *options, arc.table);
+      ASSERT_EQ(run.status, FilterStatus::kOk) << run.message;
+      const int last = static_cast<int>(run.epochs.size()) - 1;
+      Eigen::Matrix<double, 6, 1> e;
+      e << run.epochs[last].x.segment<3>(kNavPos) - truth.r_eclip_km[last],
+          run.epochs[last].x.segment<3>(kNavVel) - truth.v_eclip_kms[last];
+      const Eigen::Matrix<double, 6, 6> P =
+          run.epochs[last].P.topLeftCorner<6, 6>();
+      (options == &plain ? nees_plain : nees_consider) +=
+          e.dot(P.ldlt().solve(e)) / kRuns;
+    }
+  }
+  const double lo = ChiSquareQuantile(0.005, 6.0 * kRuns) / kRuns;
+  const double hi = ChiSquareQuantile(0.995, 6.0 * kRuns) / kRuns;
+  std::printf(
+      "sun offset %.2f px: mean NEES %.2f considered, %.2f not (99%% "
+      "region [%.2f, %.2f])\n",
+      s_px,
+      nees_consider,
+      nees_plain,
+      lo,
+      hi);
+  EXPECT_GT(nees_consider, lo);
+  EXPECT_LT(nees_consider, hi);
+  EXPECT_GT(nees_plain, 3.0 * hi);
+}
+
 }  // namespace
 }  // namespace limbnav

@@ -361,6 +361,9 @@ std::string ImageCampaignSetup::Describe() const {
   if (filter.consider_radius_bias_px > 0.0) {
     os << " consider_radius_bias_px=" << filter.consider_radius_bias_px;
   }
+  if (filter.consider_sun_offset_px > 0.0) {
+    os << " consider_sun_offset_px=" << filter.consider_sun_offset_px;
+  }
   // Only where it changes the runs: with a shape model and reuse on (a
   // campaign without reuse computes what the earlier ones did).
   if (data->chain.terrain != nullptr && reuse_topography) {
