@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 #include <chrono>
 #include <cmath>
+#include <functional>
 
 #include "limbnav/astro/ephemeris.h"
 #include "limbnav/astro/time.h"
@@ -408,69 +409,92 @@ TEST(Ekf, LinearGaussianCaseEqualsBatchConditioning) {
   }
 }
 
-TEST(Ekf, ConsiderRadiusBiasKeepsTheCovarianceHonest) {
-  // Every run's measurements share one limb-radius bias dr ~ N(0, s^2)
-  // [px], which scales all its ranges by (1 - dr / r_px), as the image
-  // chain's does; the dynamics barely see such a scale. NEES of position and
-  // velocity at the last epoch, averaged over the runs, against the 99%
-  // region of chi-square(6 runs) / runs: with dr considered the filter is
-  // consistent; without, it claims a precision the bias does not allow.
+// A filter told the truth's model: no b, no a_r, no attitude noise in the
+// measurements (the synthetic truth has none), and no gate (the covariance
+// is tested, not the gate). With nothing else between truth and model, the
+// consider tests below give a mean NEES of 5.4.
+FilterOptions TruthMatchedOptions() {
+  FilterOptions o;
+  o.gate_enabled = false;
+  o.bias_sigma_km = Eigen::Vector3d::Constant(1e-3);
+  o.acc_sigma_kms2 = 1e-14;
+  o.attitude_sigma_arcsec = 0.0;
+  return o;
+}
+
+// NEES of position and velocity at the last epoch, averaged over `runs`
+// runs whose measurements are SynthesizeMeasurements(seed 100 + i) moved by
+// perturb(i, rows), each filtered with `plain` and with `consider`; the
+// 99% region of chi-square(6 runs) / runs.
+struct NeesPair {
+  double plain = 0.0, consider = 0.0, lo = 0.0, hi = 0.0;
+};
+NeesPair MeanFinalNees(
+    int runs,
+    const FilterOptions& plain,
+    const FilterOptions& consider,
+    const std::function<void(int, std::vector<MeasurementRow>*)>& perturb) {
   const SyntheticArc& arc = DefaultArc();
   const SyntheticTruth truth = PropagateSyntheticTruth(arc, {}, 0);
-  constexpr int kRuns = 30;
-  const double s_px = 0.3;
-  const double focal_px = arc.options.camera.fx_px;
-  const double radius_km = arc.options.moon_radius_km;
-  FilterOptions plain;
-  plain.gate_enabled = false;  // the covariance is tested, not the gate
-  // The truth has no b and no a_r, the measurements no attitude noise: the
-  // filter is told so, and only the radius bias is between truth and model
-  // (with dr = 0 this setting gives a mean NEES of 5.4).
-  plain.bias_sigma_km = Eigen::Vector3d::Constant(1e-3);
-  plain.acc_sigma_kms2 = 1e-14;
-  plain.attitude_sigma_arcsec = 0.0;
-  FilterOptions consider = plain;
-  consider.consider_radius_bias_px = s_px;
-  double nees_plain = 0.0, nees_consider = 0.0;
-  for (int i = 0; i < kRuns; ++i) {
+  NeesPair out;
+  for (int i = 0; i < runs; ++i) {
     std::vector<MeasurementRow> rows =
         SynthesizeMeasurements(arc, truth, {}, nullptr, 100 + i);
-    Rng rng(5000 + i);
-    const double dr_px = s_px * StandardNormal(&rng);
-    for (MeasurementRow& row : rows) {
-      const double rho = row.moon_in_cam_km.norm();
-      row.radius_px =
-          focal_px * radius_km / std::sqrt(rho * rho - radius_km * radius_km);
-      row.moon_in_cam_km *= 1.0 - dr_px / row.radius_px;
-    }
+    perturb(i, &rows);
     for (const FilterOptions* options : {&plain, &consider}) {
       const ArcRun r = MakeRun(rows, truth, *options, i);
       const FilterRun run = RunNavFilter(r.epochs, r.init, *options, arc.table);
-      ASSERT_EQ(run.status, FilterStatus::kOk)
-          << (options == &plain ? "plain: " : "consider: ") << run.message;
+      EXPECT_EQ(run.status, FilterStatus::kOk) << run.message;
       const int last = static_cast<int>(run.epochs.size()) - 1;
       Eigen::Matrix<double, 6, 1> e;
       e << run.epochs[last].x.segment<3>(kNavPos) - truth.r_eclip_km[last],
           run.epochs[last].x.segment<3>(kNavVel) - truth.v_eclip_kms[last];
       const Eigen::Matrix<double, 6, 6> P =
           run.epochs[last].P.topLeftCorner<6, 6>();
-      const double nees = e.dot(P.ldlt().solve(e));
-      (options == &plain ? nees_plain : nees_consider) += nees / kRuns;
+      (options == &plain ? out.plain : out.consider) +=
+          e.dot(P.ldlt().solve(e)) / runs;
     }
   }
-  const double lo = ChiSquareQuantile(0.005, 6.0 * kRuns) / kRuns;
-  const double hi = ChiSquareQuantile(0.995, 6.0 * kRuns) / kRuns;
+  out.lo = ChiSquareQuantile(0.005, 6.0 * runs) / runs;
+  out.hi = ChiSquareQuantile(0.995, 6.0 * runs) / runs;
+  return out;
+}
+
+TEST(Ekf, ConsiderRadiusBiasKeepsTheCovarianceHonest) {
+  // Every run's measurements share one limb-radius bias dr ~ N(0, s^2)
+  // [px], which scales all its ranges by (1 - dr / r_px), as the image
+  // chain's does; the dynamics barely see such a scale. With dr considered
+  // the filter is consistent; without, it claims a precision the bias does
+  // not allow.
+  const SyntheticArc& arc = DefaultArc();
+  const double s_px = 0.3;
+  const double focal_px = arc.options.camera.fx_px;
+  const double radius_km = arc.options.moon_radius_km;
+  const FilterOptions plain = TruthMatchedOptions();
+  FilterOptions consider = plain;
+  consider.consider_radius_bias_px = s_px;
+  const NeesPair nees = MeanFinalNees(
+      30, plain, consider, [&](int i, std::vector<MeasurementRow>* rows) {
+        Rng rng(5000 + i);
+        const double dr_px = s_px * StandardNormal(&rng);
+        for (MeasurementRow& row : *rows) {
+          const double rho = row.moon_in_cam_km.norm();
+          row.radius_px = focal_px * radius_km /
+                          std::sqrt(rho * rho - radius_km * radius_km);
+          row.moon_in_cam_km *= 1.0 - dr_px / row.radius_px;
+        }
+      });
   std::printf(
-      "radius bias %.2f px: mean NEES %.2f considered, %.2f not "
-      "(99%% region [%.2f, %.2f])\n",
+      "radius bias %.2f px: mean NEES %.2f considered, %.2f not (99%% "
+      "region [%.2f, %.2f])\n",
       s_px,
-      nees_consider,
-      nees_plain,
-      lo,
-      hi);
-  EXPECT_GT(nees_consider, lo);
-  EXPECT_LT(nees_consider, hi);
-  EXPECT_GT(nees_plain, 3.0 * hi);
+      nees.consider,
+      nees.plain,
+      nees.lo,
+      nees.hi);
+  EXPECT_GT(nees.consider, nees.lo);
+  EXPECT_LT(nees.consider, nees.hi);
+  EXPECT_GT(nees.plain, 3.0 * nees.hi);
 }
 
 TEST(Ekf, ConsiderSunOffsetKeepsTheCovarianceHonest) {
@@ -481,58 +505,36 @@ TEST(Ekf, ConsiderSunOffsetKeepsTheCovarianceHonest) {
   // way every frame.
   const SyntheticArc& arc = DefaultArc();
   const SyntheticTruth truth = PropagateSyntheticTruth(arc, {}, 0);
-  constexpr int kRuns = 30;
   const double s_px = 0.3;
   const double radius_km = arc.options.moon_radius_km;
-  FilterOptions plain;
-  plain.gate_enabled = false;
-  plain.bias_sigma_km = Eigen::Vector3d::Constant(1e-3);
-  plain.acc_sigma_kms2 = 1e-14;
-  plain.attitude_sigma_arcsec = 0.0;
+  const FilterOptions plain = TruthMatchedOptions();
   FilterOptions consider = plain;
   consider.consider_sun_offset_px = s_px;
-  double nees_plain = 0.0, nees_consider = 0.0;
-  for (int i = 0; i < kRuns; ++i) {
-    std::vector<MeasurementRow> rows =
-        SynthesizeMeasurements(arc, truth, {}, nullptr, 300 + i);
-    Rng rng(7000 + i);
-    const double ds_px = s_px * StandardNormal(&rng);
-    for (size_t k = 0; k < rows.size(); ++k) {
-      MeasurementRow& row = rows[k];
-      const Eigen::Vector3d los = truth.moon_in_cam_km[k].normalized();
-      // The Sun's direction (from the spacecraft; seen from the Moon it
-      // differs by under 0.2 deg).
-      const Eigen::Vector3d& sun = arc.frames[k].sun_in_cam;
-      const Eigen::Vector3d sky = (sun - sun.dot(los) * los).normalized();
-      row.moon_in_cam_km += (radius_km / row.radius_px) * ds_px * sky;
-    }
-    for (const FilterOptions* options : {&plain, &consider}) {
-      const ArcRun r = MakeRun(rows, truth, *options, i);
-      const FilterRun run = RunNavFilter(r.epochs, r.init, *options, arc.table);
-      ASSERT_EQ(run.status, FilterStatus::kOk) << run.message;
-      const int last = static_cast<int>(run.epochs.size()) - 1;
-      Eigen::Matrix<double, 6, 1> e;
-      e << run.epochs[last].x.segment<3>(kNavPos) - truth.r_eclip_km[last],
-          run.epochs[last].x.segment<3>(kNavVel) - truth.v_eclip_kms[last];
-      const Eigen::Matrix<double, 6, 6> P =
-          run.epochs[last].P.topLeftCorner<6, 6>();
-      (options == &plain ? nees_plain : nees_consider) +=
-          e.dot(P.ldlt().solve(e)) / kRuns;
-    }
-  }
-  const double lo = ChiSquareQuantile(0.005, 6.0 * kRuns) / kRuns;
-  const double hi = ChiSquareQuantile(0.995, 6.0 * kRuns) / kRuns;
+  const NeesPair nees = MeanFinalNees(
+      30, plain, consider, [&](int i, std::vector<MeasurementRow>* rows) {
+        Rng rng(7000 + i);
+        const double ds_px = s_px * StandardNormal(&rng);
+        for (size_t k = 0; k < rows->size(); ++k) {
+          MeasurementRow& row = (*rows)[k];
+          const Eigen::Vector3d los = truth.moon_in_cam_km[k].normalized();
+          // The Sun's direction (from the spacecraft; seen from the Moon it
+          // differs by under 0.2 deg).
+          const Eigen::Vector3d& sun = arc.frames[k].sun_in_cam;
+          const Eigen::Vector3d sky = (sun - sun.dot(los) * los).normalized();
+          row.moon_in_cam_km += (radius_km / row.radius_px) * ds_px * sky;
+        }
+      });
   std::printf(
       "sun offset %.2f px: mean NEES %.2f considered, %.2f not (99%% "
       "region [%.2f, %.2f])\n",
       s_px,
-      nees_consider,
-      nees_plain,
-      lo,
-      hi);
-  EXPECT_GT(nees_consider, lo);
-  EXPECT_LT(nees_consider, hi);
-  EXPECT_GT(nees_plain, 3.0 * hi);
+      nees.consider,
+      nees.plain,
+      nees.lo,
+      nees.hi);
+  EXPECT_GT(nees.consider, nees.lo);
+  EXPECT_LT(nees.consider, nees.hi);
+  EXPECT_GT(nees.plain, 3.0 * nees.hi);
 }
 
 }  // namespace
