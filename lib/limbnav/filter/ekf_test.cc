@@ -460,6 +460,24 @@ NeesPair MeanFinalNees(
   return out;
 }
 
+// The consider filter inside the region, the plain one far above it.
+void ExpectHonestOnlyWithConsider(const NeesPair& nees,
+                                  const char* what,
+                                  double s_px) {
+  std::printf(
+      "%s %.2f px: mean NEES %.2f considered, %.2f not (99%% region "
+      "[%.2f, %.2f])\n",
+      what,
+      s_px,
+      nees.consider,
+      nees.plain,
+      nees.lo,
+      nees.hi);
+  EXPECT_GT(nees.consider, nees.lo) << what;
+  EXPECT_LT(nees.consider, nees.hi) << what;
+  EXPECT_GT(nees.plain, 3.0 * nees.hi) << what;
+}
+
 TEST(Ekf, ConsiderRadiusBiasKeepsTheCovarianceHonest) {
   // Every run's measurements share one limb-radius bias dr ~ N(0, s^2)
   // [px], which scales all its ranges by (1 - dr / r_px), as the image
@@ -484,17 +502,7 @@ TEST(Ekf, ConsiderRadiusBiasKeepsTheCovarianceHonest) {
           row.moon_in_cam_km *= 1.0 - dr_px / row.radius_px;
         }
       });
-  std::printf(
-      "radius bias %.2f px: mean NEES %.2f considered, %.2f not (99%% "
-      "region [%.2f, %.2f])\n",
-      s_px,
-      nees.consider,
-      nees.plain,
-      nees.lo,
-      nees.hi);
-  EXPECT_GT(nees.consider, nees.lo);
-  EXPECT_LT(nees.consider, nees.hi);
-  EXPECT_GT(nees.plain, 3.0 * nees.hi);
+  ExpectHonestOnlyWithConsider(nees, "radius bias", s_px);
 }
 
 TEST(Ekf, ConsiderSunOffsetKeepsTheCovarianceHonest) {
@@ -524,17 +532,7 @@ TEST(Ekf, ConsiderSunOffsetKeepsTheCovarianceHonest) {
           row.moon_in_cam_km += (radius_km / row.radius_px) * ds_px * sky;
         }
       });
-  std::printf(
-      "sun offset %.2f px: mean NEES %.2f considered, %.2f not (99%% "
-      "region [%.2f, %.2f])\n",
-      s_px,
-      nees.consider,
-      nees.plain,
-      nees.lo,
-      nees.hi);
-  EXPECT_GT(nees.consider, nees.lo);
-  EXPECT_LT(nees.consider, nees.hi);
-  EXPECT_GT(nees.plain, 3.0 * nees.hi);
+  ExpectHonestOnlyWithConsider(nees, "sun offset", s_px);
 }
 
 }  // namespace
