@@ -8,12 +8,15 @@
 #include <mutex>
 
 #include "limbnav/filter/filter_test_util.h"
+#include "limbnav/mc/mc_test_util.h"
 #include "limbnav/mc/synthetic_campaign.h"
 #include "limbnav/util/error.h"
 #include "limbnav/util/file.h"
 
 namespace limbnav {
 namespace {
+
+using testing_util::SummaryWithoutWallTime;
 
 namespace fs = std::filesystem;
 
@@ -42,21 +45,6 @@ CampaignOptions Options(const fs::path& dir,
   o.epochs = CampaignEpochsFromFrames(setup.arc->frames);
   o.progress = false;
   return o;
-}
-
-// summary.json without its wall_s line (the only line that depends on the
-// machine's speed).
-std::string SummaryWithoutWallTime(const fs::path& dir) {
-  const std::string text = ReadFileToString(dir / "summary.json");
-  std::string out;
-  std::size_t start = 0;
-  while (start < text.size()) {
-    const std::size_t end = text.find('\n', start);
-    const std::string line = text.substr(start, end - start + 1);
-    if (line.find("\"wall_s\"") == std::string::npos) out += line;
-    start = end + 1;
-  }
-  return out;
 }
 
 SyntheticCampaignSetup Table1Setup() {

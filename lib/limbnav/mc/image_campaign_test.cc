@@ -12,6 +12,7 @@
 #include "limbnav/camera/limb.h"
 #include "limbnav/filter/synthetic.h"
 #include "limbnav/io/frames_csv.h"
+#include "limbnav/mc/mc_test_util.h"
 #include "limbnav/pipeline/measurements_io.h"
 #include "limbnav/sim/scenario.h"
 #include "limbnav/util/error.h"
@@ -20,6 +21,8 @@
 
 namespace limbnav {
 namespace {
+
+using testing_util::SummaryWithoutWallTime;
 
 namespace fs = std::filesystem;
 
@@ -124,19 +127,6 @@ ImageMonteCarloOptions TinyOptions(const fs::path& dir) {
   o.window_start_h = 2.0;
   o.progress = false;
   return o;
-}
-
-std::string SummaryWithoutWallTime(const fs::path& dir) {
-  const std::string text = ReadFileToString(dir / "summary.json");
-  std::string out;
-  std::size_t start = 0;
-  while (start < text.size()) {
-    const std::size_t end = text.find('\n', start);
-    const std::string line = text.substr(start, end - start + 1);
-    if (line.find("\"wall_s\"") == std::string::npos) out += line;
-    start = end + 1;
-  }
-  return out;
 }
 
 TEST(ImageErrorSources, NamesSwitchOffTheirTable1Sigmas) {

@@ -13,25 +13,10 @@
 
 #include "limbnav/filter/synthetic.h"
 #include "limbnav/mc/mc_mpi.h"
+#include "limbnav/mc/mc_test_util.h"
 #include "limbnav/mc/synthetic_campaign.h"
 #include "limbnav/util/error.h"
 #include "limbnav/util/file.h"
-
-namespace {
-
-std::string WithoutWallTime(const std::string& text) {
-  std::string out;
-  std::size_t start = 0;
-  while (start < text.size()) {
-    const std::size_t end = text.find('\n', start);
-    const std::string line = text.substr(start, end - start + 1);
-    if (line.find("\"wall_s\"") == std::string::npos) out += line;
-    start = end + 1;
-  }
-  return out;
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   google::InitGoogleLogging(argv[0]);
@@ -77,10 +62,8 @@ int main(int argc, char** argv) {
       o.threads = 2;
       const limbnav::CampaignSummary single = limbnav::RunCampaign(o, fn);
       const bool same_summary =
-          WithoutWallTime(
-              limbnav::ReadFileToString(dir / "mpi" / "summary.json")) ==
-          WithoutWallTime(
-              limbnav::ReadFileToString(dir / "threads" / "summary.json"));
+          limbnav::testing_util::SummaryWithoutWallTime(dir / "mpi") ==
+          limbnav::testing_util::SummaryWithoutWallTime(dir / "threads");
       const bool same_epochs =
           limbnav::ReadFileToString(dir / "mpi" / "epochs.csv") ==
           limbnav::ReadFileToString(dir / "threads" / "epochs.csv");
