@@ -52,3 +52,11 @@ set_tests_properties(build_link_rule_violate_OFF PROPERTIES
 limbnav_add_test(NAME knowledge_test
   SRCS knowledge_test.cc
   DEPS sim pipeline filter io)
+
+# Tuning kept apart from evaluation (issue 13): the seeds of the datasets in
+# calibration/tuning/filter_tuning.yaml.
+limbnav_add_test(NAME tuning_seeds_test
+  SRCS tuning_seeds_test.cc
+  DEPS sim io)
+target_compile_definitions(tuning_seeds_test PRIVATE
+  LIMBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
