@@ -203,8 +203,24 @@ TEST(Campaign, FilterIsConsistentOnItsOwnModel) {
   EXPECT_GT(st.anees_epochs_inside, 0.8);
   EXPECT_GT(st.nis_mean, st.nis_bounds[0]);
   EXPECT_LT(st.nis_mean, st.nis_bounds[1]);
+  EXPECT_TRUE(st.consistent());
   for (int i = 0; i < 3; ++i) EXPECT_GT(st.within_3sigma_fraction_cam[i], 0.98);
   fs::remove_all(dir);
+}
+
+TEST(Campaign, ConsistentNeedsBothTheAneesAndTheNis) {
+  CampaignStatistics s;
+  s.anees_bounds = Eigen::Vector2d(5.7, 6.3);
+  s.nis_bounds = Eigen::Vector2d(2.8, 3.2);
+  s.anees = 6.0;
+  s.nis_mean = 3.0;
+  EXPECT_TRUE(s.consistent());
+  s.nis_mean = 0.48;  // the ANEES inside, the innovations far too small
+  EXPECT_TRUE(s.anees_inside());
+  EXPECT_FALSE(s.consistent());
+  s.nis_mean = 3.0;
+  s.anees = 37.0;
+  EXPECT_FALSE(s.consistent());
 }
 
 TEST(Campaign, Table1CampaignFigures) {

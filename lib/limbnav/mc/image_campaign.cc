@@ -654,11 +654,15 @@ std::string FormatImageCampaignSummary(const CampaignSummary& summary,
   std::snprintf(line,
                 sizeof(line),
                 "  ANEES %.3f (95%% region [%.3f, %.3f], %.0f%% of epochs "
-                "inside); ",
+                "inside), NIS %.3f ([%.3f, %.3f]): %s; ",
                 s.anees,
                 s.anees_bounds.x(),
                 s.anees_bounds.y(),
-                100.0 * s.anees_epochs_inside);
+                100.0 * s.anees_epochs_inside,
+                s.nis_mean,
+                s.nis_bounds.x(),
+                s.nis_bounds.y(),
+                s.consistent() ? "consistent" : "not consistent");
   os << line << "inside 3 sigma "
      << Axes(s.within_3sigma_fraction_cam, "%.3f %.3f %.3f");
   std::snprintf(line,

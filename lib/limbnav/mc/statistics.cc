@@ -232,6 +232,7 @@ void WriteSummaryJson(const std::filesystem::path& path,
   os << "  \"nis_mean\": " << Json(s.nis_mean) << ",\n";
   os << "  \"nis_bounds\": [" << Json(s.nis_bounds[0]) << ", "
      << Json(s.nis_bounds[1]) << "],\n";
+  os << "  \"consistent\": " << (s.consistent() ? "true" : "false") << ",\n";
   os << "  \"gated_fraction\": " << Json(s.gated_fraction) << ",\n";
   os << "  \"wall_s\": " << FormatNumber(wall_s, 3) << "\n";
   os << "}\n";

@@ -85,6 +85,16 @@ struct CampaignStatistics {
   Eigen::Vector2d nis_bounds = Eigen::Vector2d::Zero();
   double gated_fraction = 0.0;
   int window_epochs = 0;
+  // A filter is called consistent only when both its ANEES and its NIS lie
+  // in their 95 % regions (issue 13): an ANEES inside with the NIS outside
+  // means a wrong measurement model whose errors P happens to cover.
+  bool anees_inside() const {
+    return anees >= anees_bounds.x() && anees <= anees_bounds.y();
+  }
+  bool nis_inside() const {
+    return nis_mean >= nis_bounds.x() && nis_mean <= nis_bounds.y();
+  }
+  bool consistent() const { return anees_inside() && nis_inside(); }
 };
 
 // Accumulates run results one at a time, in run-index order.
