@@ -1,0 +1,180 @@
+#!/usr/bin/env bash
+# Issue 13: tuning on some replicas of the default scenario, evaluation on
+# others, with the replica lists of calibration/tuning/filter_tuning.yaml
+# (docs/filter.md "Tuning without the evaluation's truth", docs/results.md
+# "Statistics over independent datasets"). Steps, run in this order:
+#   tune_data   simulate the tuning replicas (ROOT/rN; every 4th frame, FRAMES)
+#               and their exact-knowledge variants ROOT/rN-exact (no render:
+#               the images of rN, with the camera, attitude and sensor model
+#               known exactly), processed with --evaluate
+#   limbcal     the nominal limb chain's radius bias and Sun offset measured
+#               against the truth of the tuning replicas' exact variants
+#               (scripts/limb_bias_calibration.py), written into a copy of
+#               each dataset's own pre-flight calibration: ROOT/rN-cal
+#   tune        the filter's settings compared on the tuning replicas
+#               (montecarlo --datasets, TUNING_SETTINGS below); table in
+#               ROOT/tuning.md
+#   eval_data   simulate the evaluation replicas
+#   evaluate    once, with the frozen tuning (FilterOptionsForConfig):
+#               montecarlo --datasets over the evaluation replicas, nominal
+#               (rN-cal: the limb calibration) and over-exposed (rN: the
+#               pre-flight file); ROOT/eval-<set>/summary.json and report.md
+#   bash scripts/statistics_results.sh ROOT STEP [STEP ...]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+LIMBNAV=${LIMBNAV:-build/apps/limbnav}
+ROOT=${1:?usage: statistics_results.sh ROOT STEP [STEP ...]}
+shift
+mkdir -p "$ROOT/logs"
+LOGS=$ROOT/logs
+TUNING_FILE=calibration/tuning/filter_tuning.yaml
+# The frames rendered and measured: every 4th of the 865 (20 min cadence),
+# so that a realistic dataset costs a quarter of a full render (about 4 CPU
+# minutes instead of 15); the filter propagates across the frames between.
+FRAMES=${FRAMES:-$(seq -s, 0 4 864)}
+
+field() {  # SECTION KEY: a value or list of the tuning file
+  /usr/bin/python3 - "$TUNING_FILE" "$1" "$2" <<'PY'
+import re, sys
+path, section, key = sys.argv[1:4]
+current = None
+for line in open(path):
+    line = line.split("#")[0].rstrip()
+    if not line:
+        continue
+    if not line.startswith(" "):
+        current = line.rstrip(":")
+        continue
+    k, _, v = line.strip().partition(":")
+    if current == section and k == key:
+        print(" ".join(re.findall(r"[0-9]+", v)))
+        sys.exit(0)
+sys.exit(f"statistics_results: {path}: no {section}.{key}")
+PY
+}
+read -r -a TUNE <<< "$(field tuning campaign_replicas)"
+read -r -a EVAL <<< "$(field evaluation replicas)"
+TUNE_RUNS=$(field tuning draws_per_dataset)
+TUNE_SEED=$(field tuning campaign_seed)
+EVAL_RUNS=$(field evaluation draws_per_dataset)
+EVAL_SEED=$(field evaluation campaign_seed)
+
+truth_columns() {  # frames.csv without the knowledge columns
+  /usr/bin/python3 - "$1" <<'PY'
+import csv, sys
+rows = list(csv.reader(open(sys.argv[1])))
+knowledge = ("q_body_from_j2000_", "q_cam_from_body_", "sun_in_cam_")
+keep = [i for i, h in enumerate(rows[0]) if not h.startswith(knowledge)]
+for r in rows:
+    print(",".join(r[i] for i in keep))
+PY
+}
+
+borrow_images() {  # NAME FROM: the images and STR outputs of FROM
+  local name=$1 from=$2
+  if ! diff -q <(truth_columns "$ROOT/$from/frames.csv") \
+                <(truth_columns "$ROOT/$name/frames.csv") > /dev/null; then
+    echo "statistics_results: $name: truth columns differ from $from" >&2
+    exit 1
+  fi
+  [[ -e "$ROOT/$name/images" ]] || ln -s "$(realpath "$ROOT/$from/images")" "$ROOT/$name/images"
+  [[ -e "$ROOT/$name/str" ]] || ln -s "$(realpath "$ROOT/$from/str")" "$ROOT/$name/str"
+}
+
+process() {  # NAME SET [--evaluate]: the default chain on FRAMES
+  local name=$1 set=$2; shift 2
+  [[ -f "$ROOT/$name/results/$set-default/measurements.csv" ]] && return
+  echo "statistics_results: process $name $set"
+  "$LIMBNAV" process --quiet --dataset "$ROOT/$name" --images "$set" \
+    --config default --frames "$FRAMES" "$@" > "$LOGS/process-$name-$set.txt"
+}
+
+with_limbcal() {  # N: ROOT/rN-cal, rN with the limb calibration of the tuning
+  local n=$1 dir=$ROOT/r$1-cal exact=()
+  [[ -f "$dir/calibration.yaml" ]] && return
+  for t in "${TUNE[@]}"; do exact+=("$ROOT/r$t-exact"); done
+  mkdir -p "$dir"
+  cp "$ROOT/r$n/frames.csv" "$ROOT/r$n/scenario.yaml" "$dir/"
+  borrow_images "r$n-cal" "r$n"
+  /usr/bin/python3 scripts/limb_bias_calibration.py "$(IFS=,; echo "${exact[*]}")" nominal \
+    "$ROOT/r$n/calibration.yaml" > "$dir/calibration.yaml.tmp" 2> "$LOGS/limbcal-r$n.txt"
+  mv "$dir/calibration.yaml.tmp" "$dir/calibration.yaml"
+}
+
+datasets_list() {  # SUFFIX N...: ROOT/rN<SUFFIX>,...
+  local suffix=$1 out=(); shift
+  for n in "$@"; do out+=("$ROOT/r$n$suffix"); done
+  (IFS=,; echo "${out[*]}")
+}
+
+campaign() {  # OUT SET SEED RUNS DATASETS [FLAGS...]
+  local out=$1 set=$2 seed=$3 runs=$4 list=$5; shift 5
+  [[ -f "$out/summary.json" ]] && return
+  echo "statistics_results: montecarlo $out $*"
+  "$LIMBNAV" montecarlo --quiet --datasets "$list" --images "$set" --config default \
+    --runs "$runs" --seed "$seed" --threads 2 --out "$out" "$@" > "$LOGS/$(basename "$out").txt"
+}
+
+simulate_replicas() {  # N...: ROOT/rN, `limbnav simulate --replica N`, its
+  # frames FRAMES rendered, unless it exists already (ROOT/r0 may be a link
+  # to the default dataset, ROOT/r101 a full render); then both image sets
+  # processed with the default chain on FRAMES.
+  for n in "$@"; do
+    if [[ ! -f "$ROOT/r$n/frames.csv" ]]; then
+      echo "statistics_results: simulate r$n"
+      "$LIMBNAV" simulate --quiet --replica "$n" --str --frames "$FRAMES" \
+        --out "$ROOT/r$n" > "$LOGS/simulate-r$n.txt"
+    fi
+    for set in nominal overexposed; do process "r$n" "$set"; done
+  done
+}
+
+# Filter settings compared on the tuning replicas (name and flags). The
+# consider sigmas: the spread of the limb calibration across the tuning
+# replicas' 12 h bins (ROOT/logs/limbcal-*.txt), and the focal-length
+# uncertainty of the pre-flight file (1 px of 2903 px: 0.03 px of a 90 px
+# limb), added in quadrature.
+TUNING_SETTINGS=(
+  "current|"
+  "tau6h|--bias_tau_h 6"
+  "tau24h|--bias_tau_h 24"
+)
+
+for step in "$@"; do
+  case "$step" in
+    tune_data)
+      simulate_replicas "${TUNE[@]}"
+      for n in "${TUNE[@]}"; do
+        if [[ ! -f "$ROOT/r$n-exact/frames.csv" ]]; then
+          "$LIMBNAV" simulate --quiet --replica "$n" --ideal camera,attitude,sensor_model \
+            --norender --out "$ROOT/r$n-exact" > "$LOGS/simulate-r$n-exact.txt"
+        fi
+        borrow_images "r$n-exact" "r$n"
+        for set in nominal overexposed; do process "r$n-exact" "$set" --evaluate; done
+      done
+      ;;
+    limbcal)
+      for n in "${TUNE[@]}"; do with_limbcal "$n"; process "r$n-cal" nominal; done
+      ;;
+    tune)
+      for s in "${TUNING_SETTINGS[@]}"; do
+        name=${s%%|*}; read -r -a flags <<< "${s#*|}"
+        campaign "$ROOT/tune-nominal-$name" nominal "$TUNE_SEED" "$TUNE_RUNS" \
+          "$(datasets_list -cal "${TUNE[@]}")" "${flags[@]}"
+        campaign "$ROOT/tune-overexposed-$name" overexposed "$TUNE_SEED" "$TUNE_RUNS" \
+          "$(datasets_list "" "${TUNE[@]}")" "${flags[@]}"
+      done
+      ;;
+    eval_data)
+      simulate_replicas "${EVAL[@]}"
+      ;;
+    evaluate)
+      for n in "${EVAL[@]}"; do with_limbcal "$n"; process "r$n-cal" nominal; done
+      campaign "$ROOT/eval-nominal" nominal "$EVAL_SEED" "$EVAL_RUNS" \
+        "$(datasets_list -cal "${EVAL[@]}")"
+      campaign "$ROOT/eval-overexposed" overexposed "$EVAL_SEED" "$EVAL_RUNS" \
+        "$(datasets_list "" "${EVAL[@]}")"
+      ;;
+    *) echo "statistics_results: unknown step '$step'" >&2; exit 2 ;;
+  esac
+done
