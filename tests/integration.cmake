@@ -52,3 +52,14 @@ set_tests_properties(build_link_rule_violate_OFF PROPERTIES
 limbnav_add_test(NAME knowledge_test
   SRCS knowledge_test.cc
   DEPS sim pipeline filter io)
+
+# Fault injection (issue 14 item 4, docs/fault_injection.md): image faults
+# through the limb chain into the EKF, knowledge faults into the EKF, and
+# outliers into the batch's calibration. Two programs: the filter's and
+# the batch's synthetic arcs are two types of one name.
+limbnav_add_test(NAME fault_injection_chain_test
+  SRCS fault_injection_chain_test.cc
+  DEPS filter filter_synthetic pipeline pipeline_test_util io)
+limbnav_add_test(NAME fault_injection_batch_test
+  SRCS fault_injection_batch_test.cc
+  DEPS batch batch_synthetic)

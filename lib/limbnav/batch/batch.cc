@@ -357,6 +357,12 @@ void BatchOptions::Check() const {
                   "batch: threads = " << threads << " must be > 0");
   LIMBNAV_REQUIRE(std::isfinite(huber_sigma),
                   "batch: huber_sigma must be finite");
+  LIMBNAV_REQUIRE(std::isfinite(reject_sigma) && reject_sigma >= 0.0,
+                  "batch: reject_sigma = " << reject_sigma
+                                           << " must be >= 0");
+  LIMBNAV_REQUIRE(reject_sigma == 0.0 || huber_sigma > 0.0,
+                  "batch: reject_sigma needs huber_sigma > 0 (the first "
+                  "stage of the robust loss)");
   LIMBNAV_REQUIRE(correlation_warning > 0.0 && correlation_warning <= 1.0,
                   "batch: correlation_warning = " << correlation_warning
                                                   << " must be in (0, 1]");
@@ -560,9 +566,12 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
   problem_options.manifold_ownership = ceres::TAKE_OWNERSHIP;
   problem_options.evaluation_callback = cache.get();
   ceres::Problem problem(problem_options);
-  ceres::LossFunction* loss = options.huber_sigma > 0.0
-                                  ? new ceres::HuberLoss(options.huber_sigma)
-                                  : nullptr;
+  // Wrapped, so that the second stage (reject_sigma) can swap it.
+  ceres::LossFunctionWrapper* loss =
+      options.huber_sigma > 0.0
+          ? new ceres::LossFunctionWrapper(
+                new ceres::HuberLoss(options.huber_sigma), ceres::TAKE_OWNERSHIP)
+          : nullptr;
   // One loss object shared by all limb residuals (the problem deletes it
   // once: Problem::Options::loss_function_ownership).
 
@@ -761,11 +770,21 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
   solver.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(solver, &problem, &summary);
+  if (options.reject_sigma > 0.0 && summary.IsSolutionUsable()) {
+    // Second stage: Tukey's biweight from the Huber solution.
+    const double huber_cost = summary.initial_cost;
+    const int huber_iterations = static_cast<int>(summary.iterations.size()) - 1;
+    loss->Reset(new ceres::TukeyLoss(options.reject_sigma),
+                ceres::TAKE_OWNERSHIP);
+    ceres::Solve(solver, &problem, &summary);
+    summary.initial_cost = huber_cost;
+    result.iterations += huber_iterations;
+  }
   result.full_report = summary.FullReport();
   result.message = summary.message;
   result.converged = summary.termination_type == ceres::CONVERGENCE;
   result.usable = summary.IsSolutionUsable();
-  result.iterations = static_cast<int>(summary.iterations.size()) - 1;
+  result.iterations += static_cast<int>(summary.iterations.size()) - 1;
   result.initial_cost = summary.initial_cost;
   result.final_cost = summary.final_cost;
 
@@ -815,6 +834,9 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
     ++frame_count[k];
     if (options.huber_sigma > 0.0 && std::abs(e) > options.huber_sigma) {
       ++result.n_downweighted;
+    }
+    if (options.reject_sigma > 0.0 && std::abs(e) > options.reject_sigma) {
+      ++result.n_rejected;
     }
   }
   if (counted > 0) {

@@ -89,6 +89,17 @@ struct BatchOptions {
   // Huber loss threshold on the normalised limb residual [sigma]; <= 0:
   // plain least squares.
   double huber_sigma = 3.0;
+  // Second, redescending stage of the robust loss [sigma]; 0: off. The
+  // Huber loss bounds an outlier's influence but does not remove it: a
+  // coherent fault (one frame's whole limb 5 px off, 50 sigma) still moved
+  // the focal length by 5.6 of its sigmas in tests/
+  // fault_injection_batch_test.cc. With reject_sigma > 0 the problem is
+  // solved again from the Huber solution with Tukey's biweight loss of this
+  // threshold (ceres::TukeyLoss; Beaton and Tukey 1974), whose influence
+  // is zero beyond it, so gross outliers drop out of the estimate and of
+  // its covariance. 4.685 is the usual choice (95% efficiency for
+  // Gaussian residuals). Needs huber_sigma > 0.
+  double reject_sigma = 0.0;
   // Solver.
   int max_iterations = 100;
   double function_tolerance = 1e-14;
@@ -146,6 +157,7 @@ struct BatchResult {
   double initial_cost = 0.0, final_cost = 0.0;
   int n_frames = 0, n_frames_with_points = 0, n_points = 0;
   int n_downweighted = 0;        // points beyond huber_sigma at the solution
+  int n_rejected = 0;  // points beyond reject_sigma (no weight), if it is on
   double weighted_rms = NAN;     // rms of the normalised limb residuals
   double residual_rms_px = NAN;  // rms limb distance [px]
   std::vector<BatchParameterEstimate> calibration;  // fx..p2, radius_bias_px

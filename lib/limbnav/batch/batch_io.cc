@@ -160,6 +160,8 @@ std::string BatchJson(const BatchResult& r,
   o << "  \"points\": " << r.n_points << ",\n";
   o << "  \"downweighted_points\": " << r.n_downweighted << ",\n";
   o << "  \"huber_sigma\": " << Num(options.huber_sigma) << ",\n";
+  o << "  \"rejected_points\": " << r.n_rejected << ",\n";
+  o << "  \"reject_sigma\": " << Num(options.reject_sigma) << ",\n";
   o << "  \"trajectory_model\": "
     << Quote(!options.dynamics
                  ? "per_frame"
