@@ -38,6 +38,7 @@
 
 #include "limbnav/batch/batch.h"
 #include "limbnav/batch/synthetic.h"
+#include "limbnav/util/error.h"
 #include "limbnav/util/random.h"
 
 namespace limbnav {
@@ -318,6 +319,28 @@ TEST(BatchFaultInjection, DroppedFramesAreBridged) {
     // One orbit's error shared by all frames: a few sigma at most.
     EXPECT_LT(worst, 4.0) << what;
   }
+}
+
+// The second stage's options: a negative threshold, or Tukey without the
+// Huber start, are refused with the field's name.
+TEST(BatchFaultInjection, RejectSigmaOptionsAreChecked) {
+  BatchOptions o = Options(3.0, -1.0);
+  try {
+    o.Check();
+    ADD_FAILURE() << "reject_sigma -1 accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("reject_sigma"), std::string::npos)
+        << e.what();
+  }
+  o = Options(0.0, kTukey);
+  try {
+    o.Check();
+    ADD_FAILURE() << "reject_sigma without huber_sigma accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("huber_sigma"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_NO_THROW(Options(3.0, kTukey).Check());
 }
 
 }  // namespace
