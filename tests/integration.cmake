@@ -60,3 +60,14 @@ limbnav_add_test(NAME tuning_seeds_test
   DEPS sim io)
 target_compile_definitions(tuning_seeds_test PRIVATE
   LIMBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Fault injection (issue 14 item 4, docs/fault_injection.md): image faults
+# through the limb chain into the EKF, knowledge faults into the EKF, and
+# outliers into the batch's calibration. Two programs: the filter's and
+# the batch's synthetic arcs are two types of one name.
+limbnav_add_test(NAME fault_injection_chain_test
+  SRCS fault_injection_chain_test.cc
+  DEPS filter filter_synthetic pipeline pipeline_test_util io)
+limbnav_add_test(NAME fault_injection_batch_test
+  SRCS fault_injection_batch_test.cc
+  DEPS batch batch_synthetic)
