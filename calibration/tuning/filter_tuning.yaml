@@ -14,8 +14,9 @@ tuning:
   # before issue 13 (docs/filter.md, the 20-run scans), 101 calibrated the
   # limb chain in issue 11: both count as tuning data.
   replicas: [0, 101, 102, 103]
-  # The replicas the issue-13 tuning campaigns ran on, and their draws.
-  campaign_replicas: [101, 102, 103]
+  # The replicas the issue-13 tuning campaigns ran on (102 and 103 were
+  # dropped: a realistic render costs about 15 CPU minutes), and their draws.
+  campaign_replicas: [0, 101]
   draws_per_dataset: 20
   campaign_seed: 7
 evaluation:
