@@ -60,6 +60,12 @@ DEFINE_bool(reuse_topography,
             "Search each frame's lunar silhouette once (unperturbed camera "
             "and attitude) and interpolate it in every run; "
             "--noreuse_topography searches it again in every run.");
+DEFINE_bool(linear_reestimation,
+            true,
+            "Re-estimate each run's frames by their first-order "
+            "sensitivities to the camera errors, computed once (docs/mc.md); "
+            "--nolinear_reestimation re-estimates every frame in full in "
+            "every run.");
 DEFINE_string(datasets,
               "",
               "Campaign over independent datasets (e.g. the replicas of "
@@ -155,6 +161,7 @@ int MonteCarloMain() {
   options.filter = FilterOptionsFromFlags(
       FLAGS_config, sweep ? "overexposed" : options.input.Pipeline());
   options.reuse_topography = FLAGS_reuse_topography;
+  options.linear_reestimation = FLAGS_linear_reestimation;
   options.sources = ImageErrorSources::WithOff(FLAGS_sources_off);
   options.window_start_h = FLAGS_window_start_h;
   options.progress = !FLAGS_quiet;

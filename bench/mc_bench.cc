@@ -10,13 +10,20 @@
 //                          benchmarks are skipped with a message;
 //   LIMBNAV_BENCH_SET      <images>-<config> (default nominal-default);
 //   LIMBNAV_BENCH_RUNS     runs of the campaign benchmark (default 500).
+// mc_bench --compare_reestimation=N compares the linearised re-estimation
+// with the full one on runs 0..N-1 instead of benchmarking.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "limbnav/filter/nav_input.h"
 #include "limbnav/mc/image_campaign.h"
@@ -70,6 +77,25 @@ const PreparedImageCampaign* Prepared(std::string* why) {
   }();
   *why = reason;
   return prepared.get();
+}
+
+// The same campaign with the runs' re-estimates done in full (what each
+// run did before the first-order sensitivities), for old-vs-new figures.
+const PreparedImageCampaign* PreparedFull() {
+  static const std::unique_ptr<PreparedImageCampaign> full =
+      []() -> std::unique_ptr<PreparedImageCampaign> {
+    std::string why;
+    const PreparedImageCampaign* linear = Prepared(&why);
+    if (linear == nullptr) return nullptr;
+    auto out = std::make_unique<PreparedImageCampaign>(*linear);
+    auto setup = std::make_shared<ImageCampaignSetup>(*linear->setup);
+    setup->linear_reestimation = false;
+    out->setup = setup;
+    out->campaign.fingerprint = setup->Describe();
+    out->run = MakeImageRunFunction(setup, 2);
+    return out;
+  }();
+  return full.get();
 }
 
 // Prepared(), or null after marking the benchmark skipped with the reason.
@@ -154,11 +180,48 @@ void BM_FilterRunOnImageMeasurements(benchmark::State& state) {
 }
 BENCHMARK(BM_FilterRunOnImageMeasurements)->Unit(benchmark::kMillisecond);
 
-// One whole run of the campaign (perturbation, re-estimation, epochs,
-// filter, evaluation), single thread.
-void BM_ImageRun(benchmark::State& state) {
+// The first-order sensitivities of every frame's re-estimate (12 full
+// re-estimations a frame, 2 threads), built once per campaign; the frames'
+// silhouette profiles are searched beforehand, outside the timing.
+void BM_BuildSensitivities2Threads(benchmark::State& state) {
   const PreparedImageCampaign* prepared = PreparedOrSkip(state);
   if (prepared == nullptr) return;
+  const ImageCampaignData& data = *prepared->setup->data;
+  std::vector<std::shared_ptr<const LimbExcessProfile>> profiles(
+      data.frames.size());
+  if (prepared->setup->reuse_topography && data.chain.terrain != nullptr) {
+    for (std::size_t k = 0; k < data.frames.size(); ++k) {
+      if (data.points_px[k].empty()) continue;
+      ReestimateLimbFrame(data.points_px[k],
+                          data.frames[k],
+                          data.camera,
+                          data.chain,
+                          nullptr,
+                          &profiles[k]);
+    }
+  }
+  int linear = 0;
+  for (auto _ : state) {
+    const ReestimationSensitivities s(data, profiles, 2);
+    linear = s.linear_frames();
+  }
+  state.counters["linear_frames"] = linear;
+  state.counters["frames"] = data.frames_with_points;
+}
+BENCHMARK(BM_BuildSensitivities2Threads)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// One whole run of the campaign (perturbation, re-estimation, epochs,
+// filter, evaluation), single thread. Arg 0: re-estimation in full; arg 1:
+// by the first-order sensitivities (the default).
+void BM_ImageRun(benchmark::State& state) {
+  const PreparedImageCampaign* prepared =
+      state.range(0) == 1 ? PreparedOrSkip(state) : PreparedFull();
+  if (prepared == nullptr) {
+    state.SkipWithError("no dataset (LIMBNAV_BENCH_DATASET)");
+    return;
+  }
   int i = 0;
   for (auto _ : state) {
     const Perturbation p = DrawPerturbation(
@@ -167,13 +230,19 @@ void BM_ImageRun(benchmark::State& state) {
     benchmark::DoNotOptimize(r.num_updates);
   }
 }
-BENCHMARK(BM_ImageRun)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ImageRun)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // The campaign (LIMBNAV_BENCH_RUNS runs, 500 by default) on 2 threads, from
-// an empty directory, statistics and files included; one iteration.
+// an empty directory, statistics and files included; one iteration. Arg 0:
+// re-estimation in full; arg 1: by the sensitivities (their construction is
+// BM_BuildSensitivities2Threads, not included here).
 void BM_Campaign2Threads(benchmark::State& state) {
-  const PreparedImageCampaign* prepared = PreparedOrSkip(state);
-  if (prepared == nullptr) return;
+  const PreparedImageCampaign* prepared =
+      state.range(0) == 1 ? PreparedOrSkip(state) : PreparedFull();
+  if (prepared == nullptr) {
+    state.SkipWithError("no dataset (LIMBNAV_BENCH_DATASET)");
+    return;
+  }
   CampaignOptions options = prepared->campaign;
   options.threads = 2;
   for (auto _ : state) {
@@ -191,11 +260,142 @@ void BM_Campaign2Threads(benchmark::State& state) {
   fs::remove_all(options.out_dir);
 }
 BENCHMARK(BM_Campaign2Threads)
+    ->Arg(0)
+    ->Arg(1)
     ->Unit(benchmark::kSecond)
     ->UseManualTime()
     ->Iterations(1);
 
+// --compare_reestimation=N: runs 0..N-1 of the campaign, every frame's
+// re-estimate by the sensitivities against the full re-estimation with the
+// run's perturbed camera and attitude, and each run's filter errors with
+// either. Prints the largest differences; no benchmark.
+int CompareReestimation(int runs) {
+  std::string why;
+  const PreparedImageCampaign* linear = Prepared(&why);
+  const PreparedImageCampaign* full = PreparedFull();
+  if (linear == nullptr || full == nullptr) {
+    std::fprintf(stderr, "mc_bench: %s\n", why.c_str());
+    return 2;
+  }
+  const ImageCampaignSetup& setup = *linear->setup;
+  const ImageCampaignData& data = *setup.data;
+  if (!setup.LinearReestimation()) {
+    std::fprintf(stderr, "mc_bench: this campaign does not linearise\n");
+    return 2;
+  }
+  const int n = static_cast<int>(data.frames.size());
+  std::vector<std::shared_ptr<const LimbExcessProfile>> profiles(n);
+  if (setup.reuse_topography && data.chain.terrain != nullptr) {
+    for (int k = 0; k < n; ++k) {
+      if (data.points_px[k].empty()) continue;
+      ReestimateLimbFrame(data.points_px[k],
+                          data.frames[k],
+                          data.camera,
+                          data.chain,
+                          nullptr,
+                          &profiles[k]);
+    }
+  }
+  const ReestimationSensitivities sens(data, profiles, 2);
+  double max_km = 0.0, max_sigma = 0.0, max_move_km = 0.0;
+  double max_cov_rel = 0.0, max_s_rel = 0.0, max_radius_px = 0.0;
+  int worst_frame = -1, worst_run = -1, compared = 0, status_differs = 0;
+  double max_run_km = 0.0, max_run_sigma = 0.0;
+  for (int i = 0; i < runs; ++i) {
+    const Perturbation p =
+        DrawPerturbation(linear->campaign.uncertainty, linear->campaign.seed, i);
+    const CameraModel camera = PerturbCamera(data.camera, p);
+    const std::vector<FrameKnowledge> known = PerturbFrames(data.frames, p);
+    for (int k = 0; k < n; ++k) {
+      if (data.points_px[k].empty() || !sens.Linear(k)) continue;
+      const MeasurementRow a = sens.Row(k, p);
+      const MeasurementRow b = ReestimateLimbFrame(
+          data.points_px[k], known[k], camera, data.chain, profiles[k]);
+      if (!b.ok()) {
+        ++status_differs;
+        continue;
+      }
+      ++compared;
+      // The measurement's 1 sigma as the filter takes it (step 4).
+      const double scale = setup.covariance_from_points
+                               ? b.sigma_px_est
+                               : setup.filter.edge_sigma_px;
+      const MeasurementRow base = sens.Row(k, Perturbation());
+      for (int axis = 0; axis < 3; ++axis) {
+        const double d = std::abs(a.moon_in_cam_km(axis) - b.moon_in_cam_km(axis));
+        const double sigma = scale * std::sqrt(b.cov_km2(axis, axis));
+        max_move_km = std::max(
+            max_move_km,
+            std::abs(b.moon_in_cam_km(axis) - base.moon_in_cam_km(axis)));
+        if (d > max_km) max_km = d;
+        if (d / sigma > max_sigma) {
+          max_sigma = d / sigma;
+          worst_frame = data.frames[k].frame;
+          worst_run = i;
+        }
+        max_cov_rel = std::max(
+            max_cov_rel,
+            std::abs(a.cov_km2(axis, axis) / b.cov_km2(axis, axis) - 1.0));
+      }
+      max_s_rel =
+          std::max(max_s_rel, std::abs(a.sigma_px_est / b.sigma_px_est - 1.0));
+      max_radius_px = std::max(max_radius_px, std::abs(a.radius_px - b.radius_px));
+    }
+    const RunResult ra = linear->run(i, p);
+    const RunResult rb = full->run(i, p);
+    if (ra.epochs.size() != rb.epochs.size()) {
+      std::fprintf(stderr, "mc_bench: run %d: epoch counts differ\n", i);
+      return 1;
+    }
+    for (std::size_t e = 0; e < ra.epochs.size(); ++e) {
+      if (!ra.epochs[e].has_estimate || !rb.epochs[e].has_estimate) continue;
+      for (int axis = 0; axis < 3; ++axis) {
+        const double d = std::abs(ra.epochs[e].pos_err_cam_km(axis) -
+                                  rb.epochs[e].pos_err_cam_km(axis));
+        max_run_km = std::max(max_run_km, d);
+        max_run_sigma = std::max(
+            max_run_sigma, d / rb.epochs[e].pos_sigma_cam_km(axis));
+      }
+    }
+  }
+  std::printf(
+      "compare_reestimation %s: %d runs, %d linear frames of %d with points, "
+      "%d (run, frame) pairs compared, %d where the full re-estimate failed\n"
+      "measurements: max |linear - full| moon_in_cam %.3g km = %.3g sigma "
+      "(run %d, frame %d); the perturbations moved it by up to %.3g km\n"
+      "  cov diagonal max relative difference %.3g, sigma_px_est %.3g, "
+      "radius %.3g px\n"
+      "filter runs: max |linear - full| position error (camera axes) %.3g "
+      "km = %.3g of the filter's 1 sigma\n",
+      data.name.c_str(), runs, sens.linear_frames(), data.frames_with_points,
+      compared, status_differs, max_km, max_sigma, worst_run, worst_frame,
+      max_move_km, max_cov_rel, max_s_rel, max_radius_px, max_run_km,
+      max_run_sigma);
+  return 0;
+}
+
 }  // namespace
 }  // namespace limbnav
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  const char* prefix = "--compare_reestimation=";
+  for (int i = 1; i < argc; ++i) {
+    if (std::strncmp(argv[i], prefix, std::strlen(prefix)) == 0) {
+      const int runs = std::atoi(argv[i] + std::strlen(prefix));
+      if (runs < 1) {
+        std::fprintf(stderr,
+                     "mc_bench: --compare_reestimation needs a number of "
+                     "runs >= 1, got '%s'\n",
+                     argv[i] + std::strlen(prefix));
+        return 2;
+      }
+      return limbnav::CompareReestimation(runs);
+    }
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,5 +1,7 @@
 #include "limbnav/mc/image_campaign.h"
 
+#include <glog/logging.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -8,6 +10,7 @@
 #include <regex>
 #include <set>
 #include <sstream>
+#include <utility>
 
 #include "limbnav/astro/frames.h"
 #include "limbnav/io/calibration.h"
@@ -268,6 +271,19 @@ ImageCampaignData LoadImageCampaignData(const ImageCampaignInput& input) {
 // ---------------------------------------------------------------------------
 // One frame.
 
+namespace {
+
+// ReestimateLimbFrame, also giving the chain's whole result.
+MeasurementRow ReestimateLimbFrameWithResult(
+    const std::vector<Eigen::Vector2d>& points_px,
+    const FrameKnowledge& known_frame,
+    const CameraModel& camera,
+    const LimbChainOptions& chain,
+    std::shared_ptr<const LimbExcessProfile> topography_profile,
+    LimbFrameResult* result_out);
+
+}  // namespace
+
 MeasurementRow ReestimateLimbFrame(
     const std::vector<Eigen::Vector2d>& points_px,
     const FrameKnowledge& known_frame,
@@ -276,6 +292,27 @@ MeasurementRow ReestimateLimbFrame(
     std::shared_ptr<const LimbExcessProfile> topography_profile,
     std::shared_ptr<const LimbExcessProfile>* searched_profile) {
   LimbFrameResult result;
+  MeasurementRow row = ReestimateLimbFrameWithResult(points_px,
+                                                     known_frame,
+                                                     camera,
+                                                     chain,
+                                                     std::move(topography_profile),
+                                                     &result);
+  if (searched_profile != nullptr)
+    *searched_profile = result.topography_profile;
+  return row;
+}
+
+namespace {
+
+MeasurementRow ReestimateLimbFrameWithResult(
+    const std::vector<Eigen::Vector2d>& points_px,
+    const FrameKnowledge& known_frame,
+    const CameraModel& camera,
+    const LimbChainOptions& chain,
+    std::shared_ptr<const LimbExcessProfile> topography_profile,
+    LimbFrameResult* result_out) {
+  LimbFrameResult& result = *result_out;
   result.frame = known_frame.frame;
   // The frame's geometry (attitude knowledge) orients the topography
   // correction; without a shape model it is not needed.
@@ -286,8 +323,6 @@ MeasurementRow ReestimateLimbFrame(
   }
   geometry.sun_in_cam = known_frame.sun_in_cam;
   EstimateFromLimbPoints(points_px, camera, chain, &result, geometry);
-  if (searched_profile != nullptr)
-    *searched_profile = result.topography_profile;
   MeasurementRow row;
   row.frame = known_frame.frame;
   row.status = result.status;
@@ -311,8 +346,119 @@ MeasurementRow ReestimateLimbFrame(
   return row;
 }
 
+// The outputs of ReestimationSensitivities, in its order.
+ReestimationSensitivities::Outputs RowOutputs(const MeasurementRow& row) {
+  ReestimationSensitivities::Outputs y;
+  const Eigen::Matrix3d& c = row.cov_km2;
+  y << row.moon_in_cam_km, c(0, 0), c(0, 1), c(0, 2), c(1, 1), c(1, 2),
+      c(2, 2), row.sigma_px_est, row.center_u_px, row.center_v_px,
+      row.radius_px;
+  return y;
+}
+
+void SetRowOutputs(const ReestimationSensitivities::Outputs& y,
+                   MeasurementRow* row) {
+  row->moon_in_cam_km = y.head<3>();
+  Eigen::Matrix3d& c = row->cov_km2;
+  c(0, 0) = y(3);
+  c(0, 1) = c(1, 0) = y(4);
+  c(0, 2) = c(2, 0) = y(5);
+  c(1, 1) = y(6);
+  c(1, 2) = c(2, 1) = y(7);
+  c(2, 2) = y(8);
+  row->sigma_px_est = y(9);
+  row->center_u_px = y(10);
+  row->center_v_px = y(11);
+  row->radius_px = y(12);
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------
+// Linearised re-estimation.
+
+ReestimationSensitivities::Params ReestimationSensitivities::CameraErrors(
+    const Perturbation& p) {
+  Params x;
+  x << p.focal_length_error_px, p.principal_point_error_px,
+      p.radial_distortion_fraction;
+  return x;
+}
+
+Perturbation ReestimationSensitivities::WithCameraErrors(const Params& x) {
+  Perturbation p;
+  p.focal_length_error_px = x(0);
+  p.principal_point_error_px = x.segment<2>(1);
+  p.radial_distortion_fraction = x.tail<3>();
+  return p;
+}
+
+ReestimationSensitivities::ReestimationSensitivities(
+    const ImageCampaignData& data,
+    const std::vector<std::shared_ptr<const LimbExcessProfile>>& profiles,
+    int threads) {
+  const int n = static_cast<int>(data.frames.size());
+  LIMBNAV_REQUIRE(profiles.empty() || static_cast<int>(profiles.size()) == n,
+                  "sensitivities: " << profiles.size() << " profiles for "
+                                    << n << " frames");
+  frames_.resize(n);
+  // Steps: Table 1's 1 sigma of each camera error (Balossi et al.): focal
+  // length 1 px, optical centre 0.5 px, distortion coefficients 0.1 %.
+  Params h;
+  h << 1.0, 0.5, 0.5, 1e-3, 1e-3, 1e-3;
+  ParallelFor(n, threads, [&](int k) {
+    if (data.points_px[k].empty()) return;
+    Frame& f = frames_[k];
+    const std::shared_ptr<const LimbExcessProfile> profile =
+        profiles.empty() ? nullptr : profiles[k];
+    auto estimate = [&](const Params& x, LimbFrameResult* result) {
+      return ReestimateLimbFrameWithResult(
+          data.points_px[k],
+          data.frames[k],
+          PerturbCamera(data.camera, WithCameraErrors(x)),
+          data.chain,
+          profile,
+          result);
+    };
+    LimbFrameResult base_result;
+    f.base = estimate(Params::Zero(), &base_result);
+    if (!f.base.ok()) return;
+    f.y0 = RowOutputs(f.base);
+    for (int i = 0; i < kParams; ++i) {
+      Outputs y[2];
+      for (int side = 0; side < 2; ++side) {
+        const Params x = (side == 0 ? 1.0 : -1.0) * h(i) * Params::Unit(i);
+        LimbFrameResult result;
+        const MeasurementRow row = estimate(x, &result);
+        if (!row.ok() || row.n_inliers != f.base.n_inliers ||
+            result.n_independent != base_result.n_independent) {
+          return;  // not smooth here: re-estimated in full
+        }
+        y[side] = RowOutputs(row);
+      }
+      f.jacobian.col(i) = (y[0] - y[1]) / (2.0 * h(i));
+    }
+    f.linear = f.y0.allFinite() && f.jacobian.allFinite();
+  });
+  for (const Frame& f : frames_) linear_frames_ += f.linear;
+}
+
+MeasurementRow ReestimationSensitivities::Row(int k,
+                                              const Perturbation& p) const {
+  const Frame& f = frames_[k];
+  CHECK(f.linear) << "frame index " << k << " has no linear model";
+  MeasurementRow row = f.base;
+  SetRowOutputs(f.y0 + f.jacobian * CameraErrors(p), &row);
+  return row;
+}
+
 // ---------------------------------------------------------------------------
 // Runs.
+
+bool ImageCampaignSetup::LinearReestimation() const {
+  return linear_reestimation &&
+         (data->chain.terrain == nullptr || reuse_topography);
+}
 
 void ImageCampaignSetup::Check() const {
   LIMBNAV_REQUIRE(data != nullptr, "image campaign: no data");
@@ -363,6 +509,8 @@ std::string ImageCampaignSetup::Describe() const {
   if (data->chain.terrain != nullptr && reuse_topography) {
     os << " reuse_topography=1";
   }
+  // Likewise: the runs' re-estimates by first-order sensitivities.
+  if (LinearReestimation()) os << " reestimation=linear";
   return os.str();
 }
 
@@ -380,6 +528,8 @@ struct ImageRunShared {
   // Per frame: the silhouette excess of the unperturbed re-estimation
   // (ImageCampaignSetup::reuse_topography), or null.
   std::vector<std::shared_ptr<const LimbExcessProfile>> topography_profiles;
+  // ImageCampaignSetup::LinearReestimation, or null.
+  std::unique_ptr<const ReestimationSensitivities> sensitivities;
 };
 
 }  // namespace
@@ -423,6 +573,10 @@ RunFunction MakeImageRunFunction(
                           &shared->topography_profiles[k]);
     });
   }
+  if (setup->LinearReestimation()) {
+    shared->sensitivities = std::make_unique<const ReestimationSensitivities>(
+        data, shared->topography_profiles, threads);
+  }
 
   return [setup, shared](int run_index, const Perturbation& p) {
     const ImageCampaignData& d = *setup->data;
@@ -433,11 +587,16 @@ RunFunction MakeImageRunFunction(
     rows.reserve(shared->rows_per_run);
     for (int k = 0; k < num_frames; ++k) {
       if (!d.points_px[k].empty()) {
-        rows.push_back(ReestimateLimbFrame(d.points_px[k],
-                                           known[k],
-                                           camera,
-                                           d.chain,
-                                           shared->topography_profiles[k]));
+        const ReestimationSensitivities* linear = shared->sensitivities.get();
+        if (linear != nullptr && linear->Linear(k)) {
+          rows.push_back(linear->Row(k, p));
+        } else {
+          rows.push_back(ReestimateLimbFrame(d.points_px[k],
+                                             known[k],
+                                             camera,
+                                             d.chain,
+                                             shared->topography_profiles[k]));
+        }
         MeasurementRow& row = rows.back();
         if (setup->covariance_from_points && row.status == "ok") {
           // As ScaleByEstimatedSigma (filter/nav_input.h) for the run's own
@@ -526,6 +685,7 @@ PreparedImageCampaign PrepareImageCampaign(
   setup->sources = options.sources;
   setup->covariance_from_points = options.CovarianceFromPoints();
   setup->reuse_topography = options.reuse_topography;
+  setup->linear_reestimation = options.linear_reestimation;
   setup->filter = options.filter;
   // The attitude term of R: the calibration's attitude knowledge sigma.
   setup->filter.attitude_sigma_arcsec =

@@ -15,7 +15,8 @@
 //   2. frames'  = PerturbFrames(frames, p)        (attitude knowledge per
 //                 frame, one STR misalignment per run);
 //   3. for every frame with limb points, in frame order, on the calling
-//      thread: ReestimateLimbFrame(points, frame', camera', chain) — the
+//      thread (to first order in the camera errors by default, see
+//      ReestimationSensitivities below): ReestimateLimbFrame(points, frame', camera', chain) — the
 //      points are undistorted again with camera' and Christian-Robinson
 //      gives moon_in_cam and its covariance for 1 px (pipeline/limb_chain.h
 //      EstimateFromLimbPoints, with the topography correction of the
@@ -179,6 +180,66 @@ MeasurementRow ReestimateLimbFrame(
     std::shared_ptr<const LimbExcessProfile> topography_profile = nullptr,
     std::shared_ptr<const LimbExcessProfile>* searched_profile = nullptr);
 
+// First-order sensitivities of every frame's re-estimate to the run's
+// camera errors, the linearised form of step 3 of the header comment.
+// What a run changes in a re-estimate: with the topography profile reused
+// (or no shape model) the re-estimate of frame k depends on the run only
+// through the six camera errors x = (focal length [px], principal point
+// u, v [px], relative errors of k1, k2, k3) of PerturbCamera, since the
+// interpolated silhouette excess does not depend on the attitude. Each
+// output y (moon_in_cam_km, the six terms of cov_km2, sigma_px_est, the
+// circle's centre and radius) is then
+//   y(x) = y(0) + J x + O(|x|^2),
+// with J the central difference (y(+h_i e_i) - y(-h_i e_i)) / (2 h_i) of
+// full re-estimations at h = Table 1's 1 sigma (1 px, 0.5 px, 0.1 %); its
+// own error is O(h^2) of the third derivative. A frame is linear only when
+// the unperturbed and all twelve perturbed re-estimates are "ok" with the
+// same number of points and of independent clusters (LimbChainOptions::
+// error_correlation_px); any other frame is re-estimated in full in every
+// run. docs/mc.md states the difference from full re-estimation measured
+// on the default dataset (bench/mc_bench --compare_reestimation).
+class ReestimationSensitivities {
+ public:
+  static constexpr int kParams = 6;
+  static constexpr int kOutputs = 13;
+  using Params = Eigen::Matrix<double, kParams, 1>;
+  using Outputs = Eigen::Matrix<double, kOutputs, 1>;
+
+  // Re-estimates every frame with points 13 times (on `threads` threads).
+  // profiles: per frame, the silhouette profile the runs reuse, or null
+  // (size of data.frames, or empty for none).
+  ReestimationSensitivities(
+      const ImageCampaignData& data,
+      const std::vector<std::shared_ptr<const LimbExcessProfile>>& profiles,
+      int threads);
+
+  // The camera errors of a perturbation.
+  static Params CameraErrors(const Perturbation& p);
+  // The perturbation with only those camera errors.
+  static Perturbation WithCameraErrors(const Params& x);
+
+  // Whether frame k (index into data.frames) has a linear model.
+  bool Linear(int k) const { return frames_[k].linear; }
+  int linear_frames() const { return linear_frames_; }
+  // The unperturbed re-estimate of a linear frame with y(0) + J x.
+  MeasurementRow Row(int k, const Perturbation& p) const;
+  // The Jacobian of frame k (rows: the outputs above, in that order).
+  const Eigen::Matrix<double, kOutputs, kParams>& Jacobian(int k) const {
+    return frames_[k].jacobian;
+  }
+
+ private:
+  struct Frame {
+    bool linear = false;
+    MeasurementRow base;
+    Outputs y0 = Outputs::Zero();
+    Eigen::Matrix<double, kOutputs, kParams> jacobian =
+        Eigen::Matrix<double, kOutputs, kParams>::Zero();
+  };
+  std::vector<Frame> frames_;
+  int linear_frames_ = 0;
+};
+
 struct ImageCampaignSetup {
   std::shared_ptr<const ImageCampaignData> data;
   FilterOptions filter;       // edge_sigma_px set for the image set
@@ -190,7 +251,13 @@ struct ImageCampaignSetup {
   // attitude, and interpolate it in every run (LimbExcessProfile) instead
   // of searching again per run.
   bool reuse_topography = true;
+  // Re-estimate each run's frames by the first-order sensitivities of
+  // ReestimationSensitivities (built once) instead of in full. Used only
+  // where it is valid: with reuse_topography or without a shape model.
+  bool linear_reestimation = true;
 
+  // Whether the runs use ReestimationSensitivities.
+  bool LinearReestimation() const;
   // Throws limbnav::Error naming the field.
   void Check() const;
   // For CampaignOptions::fingerprint.
@@ -231,6 +298,8 @@ struct ImageMonteCarloOptions {
   UncertaintyModel uncertainty;
   bool uncertainty_from_calibration = true;
   bool reuse_topography = true;  // ImageCampaignSetup::reuse_topography
+  // ImageCampaignSetup::linear_reestimation
+  bool linear_reestimation = true;
   // The filter's tuning (process noise, gate, ...); edge_sigma_px is set
   // from the field above.
   FilterOptions filter;

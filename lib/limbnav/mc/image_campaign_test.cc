@@ -497,6 +497,97 @@ TEST(ImageCampaign, ImageNoiseAloneIsInsideTheFilterBounds) {
 
 // (b) 1 and 2 threads give the same files; (c) run 3 alone is run 3 of the
 // 5-run campaign.
+// The first-order model of the re-estimates against full re-estimation
+// (a different computation): for Table 1 draws the linear prediction
+// error is under 1 % of the change the draw causes, and for a camera error
+// along one direction it grows as the square of the error (a wrong
+// Jacobian would leave an error linear in it, doubling with the error).
+TEST(ReestimationSensitivities, AgreeWithFullReestimationToSecondOrder) {
+  const fs::path dir = WriteTinyDataset("sensitivities", 0.3);
+  const ImageMonteCarloOptions o = TinyOptions(dir);
+  const ImageCampaignData data = LoadImageCampaignData(o.input);
+  const ReestimationSensitivities sens(data, {}, 2);
+  EXPECT_EQ(sens.linear_frames(), data.frames_with_points);
+  EXPECT_FALSE(sens.Linear(kFailedFrame));
+  const PreparedImageCampaign prepared = PrepareImageCampaign(o);
+  const int n = static_cast<int>(data.frames.size());
+  for (int run = 0; run < 3; ++run) {
+    const Perturbation p =
+        DrawPerturbation(prepared.campaign.uncertainty, o.seed, run);
+    ASSERT_NE(p.focal_length_error_px, 0.0);
+    const CameraModel camera = PerturbCamera(data.camera, p);
+    const std::vector<FrameKnowledge> known = PerturbFrames(data.frames, p);
+    for (int k = 0; k < n; k += 8) {
+      if (!sens.Linear(k)) continue;
+      const MeasurementRow full =
+          ReestimateLimbFrame(data.points_px[k], known[k], camera, data.chain);
+      const MeasurementRow base = sens.Row(k, Perturbation());
+      const MeasurementRow lin = sens.Row(k, p);
+      ASSERT_TRUE(full.ok());
+      const double change = (full.moon_in_cam_km - base.moon_in_cam_km).norm();
+      EXPECT_GT(change, 0.1) << "frame " << k;
+      EXPECT_LT((lin.moon_in_cam_km - full.moon_in_cam_km).norm(),
+                1e-2 * change)
+          << "run " << run << " frame " << k;
+      EXPECT_NEAR(lin.cov_km2(2, 2), full.cov_km2(2, 2),
+                  1e-3 * full.cov_km2(2, 2));
+      EXPECT_NEAR(lin.radius_px, full.radius_px, 1e-6 * full.radius_px);
+    }
+  }
+  // One direction of camera error, at 5 and 10 times Table 1's sigmas.
+  const int k = 40;
+  ASSERT_TRUE(sens.Linear(k));
+  ReestimationSensitivities::Params dir_x;
+  dir_x << 1.0, 0.5, -0.5, 1e-3, -1e-3, 1e-3;
+  double error[2];
+  for (int i = 0; i < 2; ++i) {
+    const Perturbation p =
+        ReestimationSensitivities::WithCameraErrors((5.0 + 5.0 * i) * dir_x);
+    const MeasurementRow full = ReestimateLimbFrame(
+        data.points_px[k], data.frames[k], PerturbCamera(data.camera, p),
+        data.chain);
+    ASSERT_TRUE(full.ok());
+    error[i] = (sens.Row(k, p).moon_in_cam_km - full.moon_in_cam_km).norm();
+  }
+  EXPECT_GT(error[0], 0.0);
+  EXPECT_NEAR(error[1] / error[0], 4.0, 0.6);
+  fs::remove_all(dir);
+}
+
+// A campaign with the linearised re-estimation gives each run's filter
+// errors within a small fraction of the filter's sigma of the full one.
+TEST(ImageCampaign, LinearReestimationFollowsTheFullOne) {
+  const fs::path dir = WriteTinyDataset("linear_vs_full", 0.3);
+  ImageMonteCarloOptions o = TinyOptions(dir);
+  const PreparedImageCampaign linear = PrepareImageCampaign(o);
+  o.linear_reestimation = false;
+  const PreparedImageCampaign full = PrepareImageCampaign(o);
+  EXPECT_TRUE(linear.setup->LinearReestimation());
+  EXPECT_FALSE(full.setup->LinearReestimation());
+  EXPECT_NE(linear.campaign.fingerprint, full.campaign.fingerprint);
+  for (int run = 0; run < 2; ++run) {
+    const Perturbation p =
+        DrawPerturbation(linear.campaign.uncertainty, o.seed, run);
+    const RunResult a = linear.run(run, p);
+    const RunResult b = full.run(run, p);
+    ASSERT_EQ(a.epochs.size(), b.epochs.size());
+    EXPECT_EQ(a.num_updates, b.num_updates);
+    double worst = 0.0;
+    for (std::size_t e = 0; e < a.epochs.size(); ++e) {
+      ASSERT_EQ(a.epochs[e].has_estimate, b.epochs[e].has_estimate);
+      if (!b.epochs[e].has_estimate) continue;
+      worst = std::max(worst,
+                       ((a.epochs[e].pos_err_cam_km - b.epochs[e].pos_err_cam_km)
+                            .array() /
+                        b.epochs[e].pos_sigma_cam_km.array())
+                           .abs()
+                           .maxCoeff());
+    }
+    EXPECT_LT(worst, 1e-2) << "run " << run;
+  }
+  fs::remove_all(dir);
+}
+
 TEST(ImageCampaign, ThreadsAndRunIndexDoNotChangeTheResults) {
   const fs::path dir = WriteTinyDataset("threads", 0.3);
   ImageMonteCarloOptions o = TinyOptions(dir);
