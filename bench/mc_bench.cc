@@ -301,7 +301,15 @@ int CompareReestimation(int runs) {
   double max_km = 0.0, max_sigma = 0.0, max_move_km = 0.0;
   double max_cov_rel = 0.0, max_s_rel = 0.0, max_radius_px = 0.0;
   int worst_frame = -1, worst_run = -1, compared = 0, status_differs = 0;
+  // Filter runs: a measurement near the filter's gate can be accepted with
+  // one re-estimate and rejected with the other, which changes the run from
+  // there on; those runs are counted apart.
   double max_run_km = 0.0, max_run_sigma = 0.0;
+  double max_gate_km = 0.0, max_gate_sigma = 0.0;
+  int gating_differs = 0;
+  Eigen::Array3d sum2_linear = Eigen::Array3d::Zero();
+  Eigen::Array3d sum2_full = Eigen::Array3d::Zero();
+  int pooled = 0;
   for (int i = 0; i < runs; ++i) {
     const Perturbation p =
         DrawPerturbation(linear->campaign.uncertainty, linear->campaign.seed, i);
@@ -348,14 +356,23 @@ int CompareReestimation(int runs) {
       std::fprintf(stderr, "mc_bench: run %d: epoch counts differ\n", i);
       return 1;
     }
+    bool same_gating = ra.num_gated == rb.num_gated;
+    for (std::size_t e = 0; e < ra.epochs.size(); ++e) {
+      same_gating = same_gating && ra.epochs[e].gated == rb.epochs[e].gated;
+    }
+    gating_differs += !same_gating;
+    double& km = same_gating ? max_run_km : max_gate_km;
+    double& sig = same_gating ? max_run_sigma : max_gate_sigma;
     for (std::size_t e = 0; e < ra.epochs.size(); ++e) {
       if (!ra.epochs[e].has_estimate || !rb.epochs[e].has_estimate) continue;
+      sum2_linear += ra.epochs[e].pos_err_cam_km.array().square();
+      sum2_full += rb.epochs[e].pos_err_cam_km.array().square();
+      ++pooled;
       for (int axis = 0; axis < 3; ++axis) {
         const double d = std::abs(ra.epochs[e].pos_err_cam_km(axis) -
                                   rb.epochs[e].pos_err_cam_km(axis));
-        max_run_km = std::max(max_run_km, d);
-        max_run_sigma = std::max(
-            max_run_sigma, d / rb.epochs[e].pos_sigma_cam_km(axis));
+        km = std::max(km, d);
+        sig = std::max(sig, d / rb.epochs[e].pos_sigma_cam_km(axis));
       }
     }
   }
@@ -366,12 +383,20 @@ int CompareReestimation(int runs) {
       "(run %d, frame %d); the perturbations moved it by up to %.3g km\n"
       "  cov diagonal max relative difference %.3g, sigma_px_est %.3g, "
       "radius %.3g px\n"
-      "filter runs: max |linear - full| position error (camera axes) %.3g "
-      "km = %.3g of the filter's 1 sigma\n",
+      "filter runs with the same gate decisions (%d): max |linear - full| "
+      "position error (camera axes) %.3g km = %.3g of the filter's 1 sigma\n"
+      "filter runs where a gate decision differs (%d): %.3g km = %.3g "
+      "sigma\n"
+      "position RMS over all epochs and runs (camera x, y, z): linear %.4f "
+      "%.4f %.4f km, full %.4f %.4f %.4f km\n",
       data.name.c_str(), runs, sens.linear_frames(), data.frames_with_points,
       compared, status_differs, max_km, max_sigma, worst_run, worst_frame,
-      max_move_km, max_cov_rel, max_s_rel, max_radius_px, max_run_km,
-      max_run_sigma);
+      max_move_km, max_cov_rel, max_s_rel, max_radius_px,
+      runs - gating_differs, max_run_km, max_run_sigma, gating_differs,
+      max_gate_km, max_gate_sigma, std::sqrt(sum2_linear(0) / pooled),
+      std::sqrt(sum2_linear(1) / pooled), std::sqrt(sum2_linear(2) / pooled),
+      std::sqrt(sum2_full(0) / pooled), std::sqrt(sum2_full(1) / pooled),
+      std::sqrt(sum2_full(2) / pooled));
   return 0;
 }
 
