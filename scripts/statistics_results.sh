@@ -3,7 +3,7 @@
 # others, with the replica lists of calibration/tuning/filter_tuning.yaml
 # (docs/filter.md "Tuning without the evaluation's truth", docs/results.md
 # "Statistics over independent datasets"). Steps, run in this order:
-#   tune_data   simulate the tuning replicas (ROOT/rN; every 4th frame, FRAMES)
+#   tune_data   simulate the tuning replicas (ROOT/rN; every 8th frame, FRAMES)
 #               and their exact-knowledge variants ROOT/rN-exact (no render:
 #               the images of rN, with the camera, attitude and sensor model
 #               known exactly), processed with --evaluate
@@ -28,10 +28,11 @@ shift
 mkdir -p "$ROOT/logs"
 LOGS=$ROOT/logs
 TUNING_FILE=calibration/tuning/filter_tuning.yaml
-# The frames rendered and measured: every 4th of the 865 (20 min cadence),
-# so that a realistic dataset costs a quarter of a full render (about 4 CPU
-# minutes instead of 15); the filter propagates across the frames between.
-FRAMES=${FRAMES:-$(seq -s, 0 4 864)}
+# The frames rendered and measured: every 8th of the 865 (40 min cadence,
+# 109 frames), so that a realistic dataset costs an eighth of a full render
+# (about 2 CPU minutes instead of 15) and ten of them fit in the session's
+# budget; the filter propagates across the frames between.
+FRAMES=${FRAMES:-$(seq -s, 0 8 864)}
 
 field() {  # SECTION KEY: a value or list of the tuning file
   /usr/bin/python3 - "$TUNING_FILE" "$1" "$2" <<'PY'
