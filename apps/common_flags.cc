@@ -40,6 +40,16 @@ DEFINE_double(consider_sun_offset_px,
               "Filter: 1 sigma [px] of a limb-centre shift towards the Sun, "
               "common to all frames, carried as a consider parameter; 0 off; "
               "< 0: the configuration's.");
+DEFINE_string(estimate_radius_bias,
+              "",
+              "Filter: estimate the limb-radius bias as a state (\"on\") "
+              "instead of considering it (\"off\"), with "
+              "--consider_radius_bias_px as its prior 1 sigma; empty: the "
+              "configuration's.");
+DEFINE_double(radius_bias_tau_h,
+              -1.0,
+              "Filter: Gauss-Markov time constant of the estimated radius "
+              "bias [h]; 0: a random constant; < 0: the configuration's.");
 DEFINE_double(acc_tau_h,
               -1.0,
               "Filter: Gauss-Markov time constant of a_r [h], > 0; < 0: the "
@@ -101,6 +111,16 @@ FilterOptions FilterOptionsFromFlags(const std::string& config,
   };
   if (given("consider_radius_bias_px", FLAGS_consider_radius_bias_px, true)) {
     options.consider_radius_bias_px = FLAGS_consider_radius_bias_px;
+  }
+  if (!FLAGS_estimate_radius_bias.empty()) {
+    LIMBNAV_REQUIRE(FLAGS_estimate_radius_bias == "on" ||
+                        FLAGS_estimate_radius_bias == "off",
+                    "--estimate_radius_bias: expected on or off, got '"
+                        << FLAGS_estimate_radius_bias << "'");
+    options.estimate_radius_bias = FLAGS_estimate_radius_bias == "on";
+  }
+  if (given("radius_bias_tau_h", FLAGS_radius_bias_tau_h, true)) {
+    options.radius_bias_tau_s = 3600.0 * FLAGS_radius_bias_tau_h;
   }
   if (given("consider_sun_offset_px", FLAGS_consider_sun_offset_px, true)) {
     options.consider_sun_offset_px = FLAGS_consider_sun_offset_px;

@@ -78,6 +78,13 @@ void FilterOptions::Check() const {
   LIMBNAV_REQUIRE(nonnegative(consider_radius_bias_px),
                   "filter: consider_radius_bias_px = "
                       << consider_radius_bias_px << " must be >= 0");
+  LIMBNAV_REQUIRE(!estimate_radius_bias || positive(consider_radius_bias_px),
+                  "filter: estimate_radius_bias needs its prior sigma "
+                  "consider_radius_bias_px > 0, got "
+                      << consider_radius_bias_px);
+  LIMBNAV_REQUIRE(nonnegative(radius_bias_tau_s),
+                  "filter: radius_bias_tau_s = " << radius_bias_tau_s
+                                                 << " must be >= 0");
   LIMBNAV_REQUIRE(
       positive(edge_sigma_px),
       "filter: edge_sigma_px = " << edge_sigma_px << " must be > 0");
@@ -294,6 +301,11 @@ FilterRun RunNavFilter(const std::vector<NavEpoch>& epochs,
   // against P0 (10 % of the range).
   Eigen::Matrix<double, kNavStateSize, 2> C =
       Eigen::Matrix<double, kNavStateSize, 2>::Zero();
+  // Covariance of [dr, ds]. With estimate_radius_bias, dr (estimate dr_px)
+  // is updated and this block evolves; otherwise it stays consider_var.
+  const bool estimate_dr = options.estimate_radius_bias;
+  Eigen::Matrix2d Pc = consider_var.asDiagonal();
+  double dr_px = 0.0;
   if (consider) {
     for (const NavEpoch& e : epochs) {
       LIMBNAV_REQUIRE(
@@ -356,6 +368,16 @@ FilterRun RunNavFilter(const std::vector<NavEpoch>& epochs,
             P = phi * P * phi.transpose() + Q;
             P = 0.5 * (P + P.transpose()).eval();
             if (consider) C = (phi * C).eval();
+            if (estimate_dr && options.radius_bias_tau_s > 0.0) {
+              // dr as first-order Gauss-Markov: decay e^(-dt/tau), steady
+              // state variance consider_var(0).
+              const double a = std::exp(-(tb - ta) / options.radius_bias_tau_s);
+              dr_px *= a;
+              C.col(0) *= a;
+              Pc(0, 1) *= a;
+              Pc(1, 0) *= a;
+              Pc(0, 0) = a * a * Pc(0, 0) + (1.0 - a * a) * consider_var(0);
+            }
           });
       t = e.tdb_s;
     }
@@ -389,7 +411,7 @@ FilterRun RunNavFilter(const std::vector<NavEpoch>& epochs,
         Pa.topLeftCorner<kNavStateSize, kNavStateSize>() = P;
         Pa.topRightCorner<kNavStateSize, 2>() = C;
         Pa.bottomLeftCorner<2, kNavStateSize>() = C.transpose();
-        Pa.bottomRightCorner<2, 2>() = consider_var.asDiagonal();
+        Pa.bottomRightCorner<2, 2>() = Pc;
         const Eigen::Vector3d m_geo = z_pred - x.segment<3>(kNavBias);
         const Eigen::Vector3d los = m_geo.normalized();
         const Eigen::Vector3d sun =
@@ -400,15 +422,30 @@ FilterRun RunNavFilter(const std::vector<NavEpoch>& epochs,
         Eigen::Matrix<double, 3, kAug> Ha;
         Ha.leftCols<kNavStateSize>() = H;
         Ha.col(kNavStateSize) = -m_geo / e.limb_radius_px;
+        Eigen::Vector3d nu = out.innovation_km;
+        if (estimate_dr) {
+          // m = m_geo (1 - dr / r_px) + b: the geometric part of H scales
+          // by (1 - dr / r_px); b's columns (the identity) do not.
+          const double scale = 1.0 - dr_px / e.limb_radius_px;
+          const Eigen::Matrix3d H_bias = H.block<3, 3>(0, kNavBias);
+          Ha.leftCols<kNavStateSize>() *= scale;
+          Ha.block<3, 3>(0, kNavBias) = H_bias;
+          nu = m - (m_geo * scale + x.segment<3>(kNavBias));
+          out.innovation_km = nu;
+        }
         Ha.col(kNavStateSize + 1) =
             (kConsiderMoonRadiusKm / e.limb_radius_px) * sun_sky;
         Eigen::Matrix<double, kAug, 1> xa;
-        xa << x, 0.0, 0.0;
-        info = KalmanUpdateJoseph<kAug, 3>(
-            out.innovation_km, Ha, R, gate, &xa, &Pa, nullptr, 2);
+        xa << x, dr_px, 0.0;
+        info = KalmanUpdateJoseph<kAug, 3>(nu, Ha, R, gate, &xa, &Pa,
+                                           nullptr, estimate_dr ? 1 : 2);
         x = xa.head<kNavStateSize>();
         P = Pa.topLeftCorner<kNavStateSize, kNavStateSize>();
         C = Pa.topRightCorner<kNavStateSize, 2>();
+        if (estimate_dr) {
+          dr_px = xa(kNavStateSize);
+          Pc = Pa.bottomRightCorner<2, 2>();
+        }
       }
       out.nis = info.nis;
       switch (info.outcome) {
@@ -442,6 +479,10 @@ FilterRun RunNavFilter(const std::vector<NavEpoch>& epochs,
     }
     out.x = x;
     out.P = P;
+    if (estimate_dr) {
+      out.radius_bias_px = dr_px;
+      out.radius_bias_sigma_px = std::sqrt(Pc(0, 0));
+    }
   }
   return run;
 }

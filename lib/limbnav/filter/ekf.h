@@ -66,6 +66,15 @@ struct FilterOptions {
   // chain's radius-bias level measured in docs/results.md (issue 4). Needs
   // each epoch's limb_radius_px.
   double consider_radius_bias_px = 0.0;
+  // Estimate the radius bias instead of considering it: dr becomes a state
+  // of the filter (a random constant, or first-order Gauss-Markov with
+  // radius_bias_tau_s > 0), with consider_radius_bias_px as its prior and
+  // steady-state 1 sigma, and the prediction m = m_geo (1 - dr / r_px) + b.
+  // The range scale it carries is observable through the dynamics: the
+  // range changes by 60 % over the arc while the Moon's apparent size
+  // follows it (the study's filter absorbed the same error in b instead).
+  bool estimate_radius_bias = false;
+  double radius_bias_tau_s = 0.0;  // 0 = random constant
   // Second consider parameter: 1 sigma [px] of a shift of the limb's
   // centre towards the Sun's direction on the sky, common to all frames
   // (the lit half-arc's share of the chain's bias). The STR's roll changes
@@ -165,6 +174,10 @@ struct NavEpochEstimate {
   Eigen::Vector3d innovation_km =
       Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   double nis = std::numeric_limits<double>::quiet_NaN();
+  // The estimated radius bias and its 1 sigma [px] (estimate_radius_bias;
+  // NaN otherwise).
+  double radius_bias_px = std::numeric_limits<double>::quiet_NaN();
+  double radius_bias_sigma_px = std::numeric_limits<double>::quiet_NaN();
   bool gated() const { return status == NavEpochStatus::kGated; }
   bool has_estimate() const {
     return status != NavEpochStatus::kNotInitialized &&

@@ -535,5 +535,85 @@ TEST(Ekf, ConsiderSunOffsetKeepsTheCovarianceHonest) {
   ExpectHonestOnlyWithConsider(nees, "sun offset", s_px);
 }
 
+TEST(Ekf, EstimatedRadiusBiasIsHonestAndFindsTheBias) {
+  // The same common radius bias as above, now a state of the filter
+  // (estimate_radius_bias): at the last epoch both the position-velocity
+  // NEES and the normalised error of the estimated bias, (dr_hat - dr) /
+  // sigma_dr, must be consistent over the runs (99 % chi-square regions),
+  // and the arc must tell something about dr (posterior sigma below the
+  // prior).
+  const SyntheticArc& arc = DefaultArc();
+  const SyntheticTruth truth = PropagateSyntheticTruth(arc, {}, 0);
+  const double s_px = 0.3;
+  const double focal_px = arc.options.camera.fx_px;
+  const double radius_km = arc.options.moon_radius_km;
+  FilterOptions options = TruthMatchedOptions();
+  options.consider_radius_bias_px = s_px;
+  options.estimate_radius_bias = !getenv("CONSIDER");
+  if (getenv("P0")) options.initial_position_sigma_fraction = atof(getenv("P0"));
+  if (getenv("V0")) options.initial_velocity_sigma_fraction = atof(getenv("V0"));
+  const int runs = 30;
+  double nees = 0.0, dr_nees = 0.0, sigma_dr_mean = 0.0;
+  for (int i = 0; i < runs; ++i) {
+    std::vector<MeasurementRow> rows =
+        SynthesizeMeasurements(arc, truth, {}, nullptr, 100 + i);
+    Rng rng(5000 + i);
+    const double dr_px = s_px * StandardNormal(&rng);
+    for (MeasurementRow& row : rows) {
+      const double rho = row.moon_in_cam_km.norm();
+      row.radius_px =
+          focal_px * radius_km / std::sqrt(rho * rho - radius_km * radius_km);
+      row.moon_in_cam_km *= 1.0 - dr_px / row.radius_px;
+    }
+    const ArcRun r = MakeRun(rows, truth, options, i);
+    const FilterRun run = RunNavFilter(r.epochs, r.init, options, arc.table);
+    ASSERT_EQ(run.status, FilterStatus::kOk) << run.message;
+    const NavEpochEstimate& last = run.epochs.back();
+    const int k = static_cast<int>(run.epochs.size()) - 1;
+    if (getenv("DBG") && i < 3) {
+      for (int j = 0; j <= k; j += std::max(1, k / 40)) {
+        const auto& ej = run.epochs[j];
+        std::printf("run %d k %d dr %.4f true %.4f sig %.4f poserr %.2f sigz %.2f nis %.2f\n", i, j,
+                    ej.radius_bias_px, dr_px, ej.radius_bias_sigma_px,
+                    (ej.x.segment<3>(kNavPos) - truth.r_eclip_km[j]).norm(),
+                    std::sqrt(ej.P.block<3,3>(0,0).trace()), ej.nis);
+      }
+    }
+    Eigen::Matrix<double, 6, 1> e;
+    e << last.x.segment<3>(kNavPos) - truth.r_eclip_km[k],
+        last.x.segment<3>(kNavVel) - truth.v_eclip_kms[k];
+    nees += e.dot(last.P.topLeftCorner<6, 6>().ldlt().solve(e)) / runs;
+    ASSERT_TRUE(std::isfinite(last.radius_bias_px));
+    const double z = (last.radius_bias_px - dr_px) / last.radius_bias_sigma_px;
+    dr_nees += z * z / runs;
+    sigma_dr_mean += last.radius_bias_sigma_px / runs;
+  }
+  const double lo6 = ChiSquareQuantile(0.005, 6.0 * runs) / runs;
+  const double hi6 = ChiSquareQuantile(0.995, 6.0 * runs) / runs;
+  const double lo1 = ChiSquareQuantile(0.005, 1.0 * runs) / runs;
+  const double hi1 = ChiSquareQuantile(0.995, 1.0 * runs) / runs;
+  std::printf(
+      "estimated radius bias: NEES %.2f [%.2f, %.2f], dr NEES %.2f [%.2f, "
+      "%.2f], sigma_dr %.3f px (prior %.3f)\n",
+      nees, lo6, hi6, dr_nees, lo1, hi1, sigma_dr_mean, s_px);
+  EXPECT_GT(nees, lo6);
+  EXPECT_LT(nees, hi6);
+  EXPECT_GT(dr_nees, lo1);
+  EXPECT_LT(dr_nees, hi1);
+  EXPECT_LT(sigma_dr_mean, s_px);
+}
+
+TEST(Ekf, EstimatedRadiusBiasNeedsItsPrior) {
+  FilterOptions options;
+  options.estimate_radius_bias = true;
+  options.consider_radius_bias_px = 0.0;
+  EXPECT_THROW(options.Check(), Error);
+  options.consider_radius_bias_px = 0.1;
+  options.radius_bias_tau_s = -1.0;
+  EXPECT_THROW(options.Check(), Error);
+  options.radius_bias_tau_s = 0.0;
+  EXPECT_NO_THROW(options.Check());
+}
+
 }  // namespace
 }  // namespace limbnav

@@ -143,6 +143,16 @@ void WriteEkfCsv(const std::filesystem::path& path,
       columns.push_back(std::string("cov_j2000_") + rv[i] + "_" + rv[j]);
     }
   }
+  // The estimated radius bias (FilterOptions::estimate_radius_bias) adds
+  // two columns at the end; without it the file is as before.
+  bool has_radius_bias = false;
+  for (const NavEpochEstimate& est : run.epochs) {
+    has_radius_bias = has_radius_bias || std::isfinite(est.radius_bias_px);
+  }
+  if (has_radius_bias) {
+    columns.push_back("radius_bias_px");
+    columns.push_back("sigma_radius_bias_px");
+  }
   CsvWriter writer(path, columns);
   const Eigen::Matrix3d& M = J2000FromEclipJ2000();
   Eigen::Matrix<double, 12, 12> T = Eigen::Matrix<double, 12, 12>::Identity();
@@ -170,6 +180,10 @@ void WriteEkfCsv(const std::filesystem::path& path,
       for (int i = 0; i < 12; ++i) cells.push_back(Num(std::sqrt(P(i, i))));
       for (int i = 0; i < 6; ++i) {
         for (int j = i; j < 6; ++j) cells.push_back(Num(P(i, j)));
+      }
+      if (has_radius_bias) {
+        cells.push_back(Num(est.radius_bias_px));
+        cells.push_back(Num(est.radius_bias_sigma_px));
       }
     } else {
       cells.resize(columns.size(), "");

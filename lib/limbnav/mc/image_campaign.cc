@@ -358,6 +358,9 @@ std::string ImageCampaignSetup::Describe() const {
   if (filter.consider_sun_offset_px > 0.0) {
     os << " consider_sun_offset_px=" << filter.consider_sun_offset_px;
   }
+  if (filter.estimate_radius_bias) {
+    os << " estimate_radius_bias tau=" << filter.radius_bias_tau_s;
+  }
   // Only where it changes the runs: with a shape model and reuse on (a
   // campaign without reuse computes what the earlier ones did).
   if (data->chain.terrain != nullptr && reuse_topography) {
