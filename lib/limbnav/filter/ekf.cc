@@ -4,6 +4,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -40,6 +41,9 @@ namespace {
 // The IAU mean radius of the Moon (Archinal et al. 2011) [km], for the
 // km-per-pixel scale of the consider parameters.
 constexpr double kConsiderMoonRadiusKm = 1737.4;
+// The iterated update of the augmented state stops when no state moves by
+// more than this fraction of its prior sigma.
+constexpr double kUpdateTolerance = 1e-6;
 }  // namespace
 
 FilterOptions FilterOptionsForConfig(const std::string& config,
@@ -82,6 +86,9 @@ void FilterOptions::Check() const {
                   "filter: estimate_radius_bias needs its prior sigma "
                   "consider_radius_bias_px > 0, got "
                       << consider_radius_bias_px);
+  LIMBNAV_REQUIRE(max_update_iterations >= 1,
+                  "filter: max_update_iterations = " << max_update_iterations
+                                                     << " must be >= 1");
   LIMBNAV_REQUIRE(nonnegative(radius_bias_tau_s),
                   "filter: radius_bias_tau_s = " << radius_bias_tau_s
                                                  << " must be >= 0");
@@ -401,44 +408,75 @@ FilterRun RunNavFilter(const std::vector<NavEpoch>& epochs,
         info = KalmanUpdateJoseph<kNavStateSize, 3>(
             out.innovation_km, H, R, gate, &x, &P);
       } else {
-        // The augmented state [x, dr]: dr enters h through the range,
-        // m = m_geo (1 - dr / r_px), and is not updated (num_consider 1).
-        // ds moves the limb's centre towards the Sun's direction on the
-        // sky by ds px, i.e. m by (rho / f) ds along it, with rho / f =
-        // R / r_px to first order (r_px = f R / rho).
+        // The augmented state xa = [x, dr, ds] and its measurement
+        //   h(xa) = m_geo(x) (1 - dr / r_px) + b + (R / r_px) ds u_sun,
+        // m_geo = -C (r - r_moon): dr scales the range (Christian 2017,
+        // range = R / sin of the apparent half-angle), ds moves the limb's
+        // centre by ds px towards the Sun's direction on the sky, u_sun,
+        // i.e. m by (rho / f) ds = (R / r_px) ds along it (r_px = f R / rho
+        // to first order). Considered, dr and ds stay at 0 (their gain rows
+        // are zero); estimated, dr is updated and only ds is considered.
+        // h is bilinear in (r, dr), so its Jacobian depends on where it is
+        // taken: taken at a prior far from the truth (the Monte Carlo start
+        // is 10 % of the range per axis, ~10 deg across the line of
+        // sight), the dr column points along the wrong line of sight and
+        // the next, well-placed update makes dr and the range look
+        // separable when they are not (docs/filter.md). The iterated update
+        // relinearises at the posterior.
         constexpr int kAug = kNavStateSize + 2;
+        using AugVector = Eigen::Matrix<double, kAug, 1>;
+        using AugJacobian = Eigen::Matrix<double, 3, kAug>;
         Eigen::Matrix<double, kAug, kAug> Pa;
         Pa.topLeftCorner<kNavStateSize, kNavStateSize>() = P;
         Pa.topRightCorner<kNavStateSize, 2>() = C;
         Pa.bottomLeftCorner<2, kNavStateSize>() = C.transpose();
         Pa.bottomRightCorner<2, 2>() = Pc;
-        const Eigen::Vector3d m_geo = z_pred - x.segment<3>(kNavBias);
-        const Eigen::Vector3d los = m_geo.normalized();
-        const Eigen::Vector3d sun =
+        const Eigen::Vector3d sun_dir =
             (e.cam_from_eclip * (env.sun_km - env.moon_km)).normalized();
-        Eigen::Vector3d sun_sky = sun - sun.dot(los) * los;
-        sun_sky = sun_sky.norm() > 1e-9 ? sun_sky.normalized()
-                                        : Eigen::Vector3d::Zero();
-        Eigen::Matrix<double, 3, kAug> Ha;
-        Ha.leftCols<kNavStateSize>() = H;
-        Ha.col(kNavStateSize) = -m_geo / e.limb_radius_px;
-        Eigen::Vector3d nu = out.innovation_km;
-        if (estimate_dr) {
-          // m = m_geo (1 - dr / r_px) + b: the geometric part of H scales
-          // by (1 - dr / r_px); b's columns (the identity) do not.
-          const double scale = 1.0 - dr_px / e.limb_radius_px;
-          const Eigen::Matrix3d H_bias = H.block<3, 3>(0, kNavBias);
-          Ha.leftCols<kNavStateSize>() *= scale;
-          Ha.block<3, 3>(0, kNavBias) = H_bias;
-          nu = m - (m_geo * scale + x.segment<3>(kNavBias));
-          out.innovation_km = nu;
-        }
-        Ha.col(kNavStateSize + 1) =
-            (kConsiderMoonRadiusKm / e.limb_radius_px) * sun_sky;
-        Eigen::Matrix<double, kAug, 1> xa;
+        const double r_px = e.limb_radius_px;
+        auto model = [&](const AugVector& xa, Eigen::Vector3d* h,
+                         AugJacobian* Ha) {
+          NavMeasurementJacobian Hx;
+          const NavVector xs = xa.head<kNavStateSize>();
+          const Eigen::Vector3d b = xs.segment<3>(kNavBias);
+          const Eigen::Vector3d m_geo =
+              PredictMoonInCam(xs, env.moon_km, e.cam_from_eclip, &Hx) - b;
+          const Eigen::Vector3d los = m_geo.normalized();
+          Eigen::Vector3d sun_sky = sun_dir - sun_dir.dot(los) * los;
+          sun_sky = sun_sky.norm() > 1e-9 ? sun_sky.normalized()
+                                          : Eigen::Vector3d::Zero();
+          const double scale = 1.0 - xa(kNavStateSize) / r_px;
+          const double ds_km = (kConsiderMoonRadiusKm / r_px) *
+                               xa(kNavStateSize + 1);
+          *h = scale * m_geo + b + ds_km * sun_sky;
+          // The geometric columns scale by (1 - dr / r_px), b's (the
+          // identity) do not. ds is always 0 here (considered), so the
+          // dependence of u_sun on r drops out of the Jacobian.
+          Ha->leftCols<kNavStateSize>() = scale * Hx;
+          Ha->block<3, 3>(0, kNavBias) = Hx.block<3, 3>(0, kNavBias);
+          Ha->col(kNavStateSize) = -m_geo / r_px;
+          Ha->col(kNavStateSize + 1) = (kConsiderMoonRadiusKm / r_px) * sun_sky;
+        };
+        AugVector xa;
         xa << x, dr_px, 0.0;
-        info = KalmanUpdateJoseph<kAug, 3>(nu, Ha, R, gate, &xa, &Pa,
-                                           nullptr, estimate_dr ? 1 : 2);
+        {
+          Eigen::Vector3d h_prior;
+          AugJacobian unused;
+          model(xa, &h_prior, &unused);
+          out.innovation_km = m - h_prior;
+        }
+        info = IteratedKalmanUpdateJoseph<kAug, 3>(
+            m, model, R, gate, &xa, &Pa, estimate_dr ? 1 : 2,
+            options.max_update_iterations, kUpdateTolerance);
+        run.max_update_iterations =
+            std::max(run.max_update_iterations, info.iterations);
+        if (info.outcome == KalmanUpdateOutcome::kApplied &&
+            options.max_update_iterations > 1 && !info.converged) {
+          ++run.num_unconverged_updates;
+          LOG(WARNING) << "filter: frame " << e.frame << ": the iterated "
+                       << "update stopped after " << info.iterations
+                       << " linearisations without meeting its tolerance";
+        }
         x = xa.head<kNavStateSize>();
         P = Pa.topLeftCorner<kNavStateSize, kNavStateSize>();
         C = Pa.topRightCorner<kNavStateSize, 2>();

@@ -75,6 +75,12 @@ struct FilterOptions {
   // follows it (the study's filter absorbed the same error in b instead).
   bool estimate_radius_bias = false;
   double radius_bias_tau_s = 0.0;  // 0 = random constant
+  // With either parameter on, the update of the augmented state is
+  // iterated (kalman_update.h): h is bilinear in the position and dr, and
+  // a Jacobian taken at a start 10 % of the range off points dr along the
+  // wrong line of sight (docs/filter.md). At most this many
+  // linearisations; 1 is the one-step EKF update.
+  int max_update_iterations = 10;
   // Second consider parameter: 1 sigma [px] of a shift of the limb's
   // centre towards the Sun's direction on the sky, common to all frames
   // (the lit half-arc's share of the chain's bias). The STR's roll changes
@@ -195,6 +201,12 @@ struct FilterRun {
   int diverged_epoch = -1;
   int num_updates = 0;
   int num_gated = 0;
+  // Iterated updates of the augmented state (consider or estimated
+  // parameters): the most linearisations one update took, and how many
+  // updates stopped at the iteration limit without meeting the tolerance
+  // (applied with their last iterate, and logged).
+  int max_update_iterations = 0;
+  int num_unconverged_updates = 0;
   double gate_threshold = 0.0;
   std::vector<NavEpochEstimate> epochs;  // one per input epoch
 };

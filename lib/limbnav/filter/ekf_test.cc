@@ -537,11 +537,16 @@ TEST(Ekf, ConsiderSunOffsetKeepsTheCovarianceHonest) {
 
 TEST(Ekf, EstimatedRadiusBiasIsHonestAndFindsTheBias) {
   // The same common radius bias as above, now a state of the filter
-  // (estimate_radius_bias): at the last epoch both the position-velocity
-  // NEES and the normalised error of the estimated bias, (dr_hat - dr) /
-  // sigma_dr, must be consistent over the runs (99 % chi-square regions),
-  // and the arc must tell something about dr (posterior sigma below the
-  // prior).
+  // (estimate_radius_bias). Over 30 runs, with the true dr of each known:
+  // the position-velocity NEES is consistent at every checked epoch of the
+  // arc (3 h, 6 h, then every 12 h; 99 % chi-square regions with a
+  // Bonferroni correction for the 8 epochs: NEES ~ chi2(6 runs) / runs if
+  // the covariance is right), the normalised error of the estimated bias
+  // (dr_hat - dr)^2 / sigma_dr^2 is consistent at the last epoch (chi2(runs)
+  // / runs), and the arc tells something about dr (posterior sigma far
+  // below the prior). The one-step update (max_update_iterations = 1),
+  // linearised at the Monte Carlo start 10 % of the range off, is run on
+  // the same data and must fail: its dr looks observable after an hour.
   const SyntheticArc& arc = DefaultArc();
   const SyntheticTruth truth = PropagateSyntheticTruth(arc, {}, 0);
   const double s_px = 0.3;
@@ -549,11 +554,15 @@ TEST(Ekf, EstimatedRadiusBiasIsHonestAndFindsTheBias) {
   const double radius_km = arc.options.moon_radius_km;
   FilterOptions options = TruthMatchedOptions();
   options.consider_radius_bias_px = s_px;
-  options.estimate_radius_bias = !getenv("CONSIDER");
-  if (getenv("P0")) options.initial_position_sigma_fraction = atof(getenv("P0"));
-  if (getenv("V0")) options.initial_velocity_sigma_fraction = atof(getenv("V0"));
+  options.estimate_radius_bias = true;
   const int runs = 30;
-  double nees = 0.0, dr_nees = 0.0, sigma_dr_mean = 0.0;
+  const std::vector<int> checked = {36, 72, 144, 288, 432, 576, 720, 864};
+  std::vector<double> nees(checked.size(), 0.0);
+  double dr_nees = 0.0, sigma_dr_mean = 0.0;
+  std::vector<double> nees_one_step(checked.size(), 0.0);
+  FilterOptions one_step = options;
+  one_step.max_update_iterations = 1;
+  int max_iterations = 0;
   for (int i = 0; i < runs; ++i) {
     std::vector<MeasurementRow> rows =
         SynthesizeMeasurements(arc, truth, {}, nullptr, 100 + i);
@@ -568,39 +577,53 @@ TEST(Ekf, EstimatedRadiusBiasIsHonestAndFindsTheBias) {
     const ArcRun r = MakeRun(rows, truth, options, i);
     const FilterRun run = RunNavFilter(r.epochs, r.init, options, arc.table);
     ASSERT_EQ(run.status, FilterStatus::kOk) << run.message;
-    const NavEpochEstimate& last = run.epochs.back();
-    const int k = static_cast<int>(run.epochs.size()) - 1;
-    if (getenv("DBG") && i < 3) {
-      for (int j = 0; j <= k; j += std::max(1, k / 40)) {
-        const auto& ej = run.epochs[j];
-        std::printf("run %d k %d dr %.4f true %.4f sig %.4f poserr %.2f sigz %.2f nis %.2f\n", i, j,
-                    ej.radius_bias_px, dr_px, ej.radius_bias_sigma_px,
-                    (ej.x.segment<3>(kNavPos) - truth.r_eclip_km[j]).norm(),
-                    std::sqrt(ej.P.block<3,3>(0,0).trace()), ej.nis);
-      }
+    EXPECT_EQ(run.num_unconverged_updates, 0);
+    const FilterRun run1 = RunNavFilter(r.epochs, r.init, one_step, arc.table);
+    ASSERT_EQ(run1.status, FilterStatus::kOk) << run1.message;
+    EXPECT_EQ(run1.max_update_iterations, 1);
+    max_iterations = std::max(max_iterations, run.max_update_iterations);
+    ASSERT_EQ(static_cast<int>(run.epochs.size()) - 1, checked.back());
+    for (std::size_t j = 0; j < checked.size(); ++j) {
+      const int k = checked[j];
+      const NavEpochEstimate& est = run.epochs[k];
+      Eigen::Matrix<double, 6, 1> e;
+      e << est.x.segment<3>(kNavPos) - truth.r_eclip_km[k],
+          est.x.segment<3>(kNavVel) - truth.v_eclip_kms[k];
+      nees[j] += e.dot(est.P.topLeftCorner<6, 6>().ldlt().solve(e)) / runs;
+      const NavEpochEstimate& est1 = run1.epochs[k];
+      e << est1.x.segment<3>(kNavPos) - truth.r_eclip_km[k],
+          est1.x.segment<3>(kNavVel) - truth.v_eclip_kms[k];
+      nees_one_step[j] +=
+          e.dot(est1.P.topLeftCorner<6, 6>().ldlt().solve(e)) / runs;
     }
-    Eigen::Matrix<double, 6, 1> e;
-    e << last.x.segment<3>(kNavPos) - truth.r_eclip_km[k],
-        last.x.segment<3>(kNavVel) - truth.v_eclip_kms[k];
-    nees += e.dot(last.P.topLeftCorner<6, 6>().ldlt().solve(e)) / runs;
+    const NavEpochEstimate& last = run.epochs.back();
     ASSERT_TRUE(std::isfinite(last.radius_bias_px));
     const double z = (last.radius_bias_px - dr_px) / last.radius_bias_sigma_px;
     dr_nees += z * z / runs;
     sigma_dr_mean += last.radius_bias_sigma_px / runs;
   }
-  const double lo6 = ChiSquareQuantile(0.005, 6.0 * runs) / runs;
-  const double hi6 = ChiSquareQuantile(0.995, 6.0 * runs) / runs;
+  const double tail = 0.005 / static_cast<double>(checked.size());
+  const double lo6 = ChiSquareQuantile(tail, 6.0 * runs) / runs;
+  const double hi6 = ChiSquareQuantile(1.0 - tail, 6.0 * runs) / runs;
   const double lo1 = ChiSquareQuantile(0.005, 1.0 * runs) / runs;
   const double hi1 = ChiSquareQuantile(0.995, 1.0 * runs) / runs;
+  for (std::size_t j = 0; j < checked.size(); ++j) {
+    std::printf(
+        "estimated radius bias: %4.1f h: mean NEES %.2f [%.2f, %.2f], "
+        "one-step update %.2f\n",
+        checked[j] * arc.options.step_s / 3600.0, nees[j], lo6, hi6,
+        nees_one_step[j]);
+    EXPECT_GT(nees[j], lo6) << "epoch " << checked[j];
+    EXPECT_LT(nees[j], hi6) << "epoch " << checked[j];
+  }
   std::printf(
-      "estimated radius bias: NEES %.2f [%.2f, %.2f], dr NEES %.2f [%.2f, "
-      "%.2f], sigma_dr %.3f px (prior %.3f)\n",
-      nees, lo6, hi6, dr_nees, lo1, hi1, sigma_dr_mean, s_px);
-  EXPECT_GT(nees, lo6);
-  EXPECT_LT(nees, hi6);
+      "estimated radius bias: dr NEES %.2f [%.2f, %.2f], sigma_dr %.4f px "
+      "(prior %.3f); at most %d linearisations per update\n",
+      dr_nees, lo1, hi1, sigma_dr_mean, s_px, max_iterations);
   EXPECT_GT(dr_nees, lo1);
   EXPECT_LT(dr_nees, hi1);
-  EXPECT_LT(sigma_dr_mean, s_px);
+  EXPECT_LT(sigma_dr_mean, 0.1 * s_px);
+  EXPECT_GT(nees_one_step.front(), 3.0 * hi6);
 }
 
 TEST(Ekf, EstimatedRadiusBiasNeedsItsPrior) {

@@ -24,6 +24,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -38,6 +39,10 @@ enum class KalmanUpdateOutcome {
 struct KalmanUpdateInfo {
   KalmanUpdateOutcome outcome = KalmanUpdateOutcome::kSingular;
   double nis = std::numeric_limits<double>::quiet_NaN();
+  // Linearisations used (IteratedKalmanUpdateJoseph; 1 for the one-step
+  // update) and whether the iteration met its tolerance.
+  int iterations = 1;
+  bool converged = true;
 };
 
 // N state size, M measurement size (fixed or Eigen::Dynamic).
@@ -74,6 +79,94 @@ KalmanUpdateInfo KalmanUpdateJoseph(
       Eigen::Matrix<double, N, N>::Identity(n, n) - K * H;
   Eigen::Matrix<double, N, N> Pn =
       IKH * (*P) * IKH.transpose() + K * R * K.transpose();
+  *P = 0.5 * (Pn + Pn.transpose());
+  info.outcome = KalmanUpdateOutcome::kApplied;
+  return info;
+}
+
+// The iterated update (iterated EKF: Jazwinski 1970, sec. 8.3; Bell and
+// Cathey 1993 show it is the Gauss-Newton method on the maximum a
+// posteriori cost) for a nonlinear h. model(x, &h, &H) gives h(x) and its
+// Jacobian. From the prior (x, P), with x_0 = x:
+//   H_i = dh/dx (x_i),  K_i = P H_i^T (H_i P H_i^T + R)^-1,
+//   x_{i+1} = x + K_i (z - h(x_i) - H_i (x - x_i)),
+// until every |x_{i+1} - x_i| is below tolerance times its prior sigma, or
+// max_iterations linearisations; then P+ is the Joseph form with the last
+// (K_i, H_i). The NIS and the gate use the prior's innovation z - h(x_0)
+// and S_0, as the one-step update does, so the first iterate is
+// KalmanUpdateJoseph's result; for a linear h the second iterate equals
+// it. Consider states (the last num_consider) keep a zero gain row, so they
+// stay at the prior in every iterate (the Schmidt update of each
+// linearisation).
+template <int N, int M, class Model>
+KalmanUpdateInfo IteratedKalmanUpdateJoseph(
+    const Eigen::Matrix<double, M, 1>& z,
+    const Model& model,
+    const Eigen::Matrix<double, M, M>& R,
+    double gate_threshold,
+    Eigen::Matrix<double, N, 1>* x,
+    Eigen::Matrix<double, N, N>* P,
+    int num_consider,
+    int max_iterations,
+    double tolerance) {
+  using VecN = Eigen::Matrix<double, N, 1>;
+  using MatN = Eigen::Matrix<double, N, N>;
+  using MatMN = Eigen::Matrix<double, M, N>;
+  using MatNM = Eigen::Matrix<double, N, M>;
+  using MatM = Eigen::Matrix<double, M, M>;
+  KalmanUpdateInfo info;
+  info.iterations = 0;
+  info.converged = false;
+  const VecN x_prior = *x;
+  const MatN& P_prior = *P;
+  const VecN sigma = P_prior.diagonal().cwiseSqrt();
+  VecN xi = x_prior;
+  Eigen::Matrix<double, M, 1> h;
+  MatMN H;
+  MatNM K;
+  for (int i = 0; i < std::max(1, max_iterations); ++i) {
+    model(xi, &h, &H);
+    ++info.iterations;
+    const MatNM PHt = P_prior * H.transpose();
+    MatM S = H * PHt + R;
+    S = 0.5 * (S + S.transpose()).eval();
+    const Eigen::LLT<MatM> llt(S);
+    if (llt.info() != Eigen::Success) {
+      info.outcome = KalmanUpdateOutcome::kSingular;
+      return info;  // (x, P) unchanged
+    }
+    if (i == 0) {
+      const Eigen::Matrix<double, M, 1> nu = z - h;
+      info.nis = nu.dot(llt.solve(nu));
+      if (!std::isfinite(info.nis)) {
+        info.outcome = KalmanUpdateOutcome::kSingular;
+        return info;
+      }
+      if (info.nis > gate_threshold) {
+        info.outcome = KalmanUpdateOutcome::kGated;
+        info.converged = true;
+        return info;
+      }
+    }
+    K = llt.solve(PHt.transpose()).transpose();
+    if (num_consider > 0) K.bottomRows(num_consider).setZero();
+    const VecN next = x_prior + K * (z - h - H * (x_prior - xi));
+    bool small = true;
+    for (int j = 0; j < static_cast<int>(next.size()); ++j) {
+      const double step = std::abs(next(j) - xi(j));
+      small = small && (sigma(j) > 0.0 ? step <= tolerance * sigma(j)
+                                       : step == 0.0);
+    }
+    xi = next;
+    if (small) {
+      info.converged = true;
+      break;
+    }
+  }
+  *x = xi;
+  const int n = static_cast<int>(P_prior.rows());
+  const MatN IKH = MatN::Identity(n, n) - K * H;
+  const MatN Pn = IKH * P_prior * IKH.transpose() + K * R * K.transpose();
   *P = 0.5 * (Pn + Pn.transpose());
   info.outcome = KalmanUpdateOutcome::kApplied;
   return info;

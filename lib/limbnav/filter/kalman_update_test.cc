@@ -114,5 +114,125 @@ TEST(KalmanUpdate, ConsiderParameterGivesTheTrueErrorVariance) {
   EXPECT_NEAR(P(0, 1), -s2, 1e-6);
 }
 
+
+// h(x) = p (1 - d) for x = [p (2), d]: the bilinear scale of the EKF's
+// radius bias, in two dimensions.
+void ScaledPoint(const Eigen::Vector3d& x, Eigen::Vector2d* h,
+                 Eigen::Matrix<double, 2, 3>* H) {
+  *h = x.head<2>() * (1.0 - x(2));
+  H->leftCols<2>() = (1.0 - x(2)) * Eigen::Matrix2d::Identity();
+  H->col(2) = -x.head<2>();
+}
+
+TEST(KalmanUpdate, IteratedUpdateOfALinearModelIsTheOneStepUpdate) {
+  Eigen::Matrix<double, 3, 3> A;
+  A << 2, 0.3, 0, 0.3, 1, 0.2, 0, 0.2, 0.5;
+  const Eigen::Matrix3d P0 = A * A.transpose();
+  Eigen::Matrix<double, 2, 3> H;
+  H << 1, 0, 2, 0, 1, -1;
+  Eigen::Matrix2d R;
+  R << 0.4, 0.1, 0.1, 0.2;
+  const Eigen::Vector3d x0(0.5, -1.0, 0.25);
+  const Eigen::Vector2d z(1.0, 2.0);
+  auto linear = [&](const Eigen::Vector3d& x, Eigen::Vector2d* h,
+                    Eigen::Matrix<double, 2, 3>* Hx) {
+    *h = H * x;
+    *Hx = H;
+  };
+  for (int consider : {0, 1}) {
+    Eigen::Vector3d x1 = x0, x2 = x0;
+    Eigen::Matrix3d P1 = P0, P2 = P0;
+    const Eigen::Vector2d nu = z - H * x0;
+    const KalmanUpdateInfo one = KalmanUpdateJoseph<3, 2>(
+        nu, H, R, HUGE_VAL, &x1, &P1, nullptr, consider);
+    const KalmanUpdateInfo it = IteratedKalmanUpdateJoseph<3, 2>(
+        z, linear, R, HUGE_VAL, &x2, &P2, consider, 10, 1e-9);
+    ASSERT_EQ(it.outcome, KalmanUpdateOutcome::kApplied);
+    EXPECT_TRUE(it.converged);
+    EXPECT_EQ(it.iterations, 2);  // the second iterate equals the first
+    EXPECT_NEAR(it.nis, one.nis, 1e-12);
+    EXPECT_LT((x2 - x1).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT((P2 - P1).cwiseAbs().maxCoeff(), 1e-12);
+    if (consider == 1) {
+      EXPECT_EQ(x2(2), x0(2));
+    }
+  }
+}
+
+TEST(KalmanUpdate, IteratedUpdateFindsTheMaximumAPosteriori) {
+  // The MAP cost J(x) = (x - x0)^T P0^-1 (x - x0) + (z - h(x))^T R^-1
+  // (z - h(x)) is stationary at the iterated update's result (Bell and
+  // Cathey 1993): its gradient, by central differences of J written out
+  // here, vanishes; at the one-step update's result it does not.
+  const Eigen::Vector3d x0(8.0, 3.0, 0.0);  // the prior far from z
+  const Eigen::Matrix3d P0 =
+      Eigen::Vector3d(25.0, 25.0, 0.04).asDiagonal();
+  const Eigen::Matrix2d R = 0.01 * Eigen::Matrix2d::Identity();
+  const Eigen::Vector2d z(10.0, -2.0);
+  auto cost = [&](const Eigen::Vector3d& x) {
+    Eigen::Vector2d h;
+    Eigen::Matrix<double, 2, 3> H;
+    ScaledPoint(x, &h, &H);
+    const Eigen::Vector3d dx = x - x0;
+    const Eigen::Vector2d r = z - h;
+    return dx.dot(P0.ldlt().solve(dx)) + r.dot(R.ldlt().solve(r));
+  };
+  auto gradient_norm = [&](const Eigen::Vector3d& x) {
+    Eigen::Vector3d g;
+    for (int j = 0; j < 3; ++j) {
+      const double step = 1e-6 * std::sqrt(P0(j, j));
+      Eigen::Vector3d a = x, b = x;
+      a(j) += step;
+      b(j) -= step;
+      g(j) = (cost(a) - cost(b)) / (2.0 * step) * std::sqrt(P0(j, j));
+    }
+    return g.norm();
+  };
+  Eigen::Vector3d x_it = x0, x_one = x0;
+  Eigen::Matrix3d P_it = P0, P_one = P0;
+  const KalmanUpdateInfo it = IteratedKalmanUpdateJoseph<3, 2>(
+      z, ScaledPoint, R, HUGE_VAL, &x_it, &P_it, 0, 50, 1e-12);
+  ASSERT_EQ(it.outcome, KalmanUpdateOutcome::kApplied);
+  EXPECT_TRUE(it.converged);
+  EXPECT_GT(it.iterations, 2);
+  const KalmanUpdateInfo one = IteratedKalmanUpdateJoseph<3, 2>(
+      z, ScaledPoint, R, HUGE_VAL, &x_one, &P_one, 0, 1, 1e-12);
+  EXPECT_EQ(one.iterations, 1);
+  EXPECT_FALSE(one.converged);
+  EXPECT_NEAR(one.nis, it.nis, 1e-12);  // both gate on the prior
+  const double g_it = gradient_norm(x_it), g_one = gradient_norm(x_one);
+  std::printf("MAP gradient: iterated %.2e (%d linearisations), one-step "
+              "%.2e\n", g_it, it.iterations, g_one);
+  EXPECT_LT(g_it, 1e-5);
+  EXPECT_GT(g_one, 1.0);
+  // The one-step update is KalmanUpdateJoseph with the prior's Jacobian.
+  Eigen::Vector2d h;
+  Eigen::Matrix<double, 2, 3> H;
+  ScaledPoint(x0, &h, &H);
+  Eigen::Vector3d x_ref = x0;
+  Eigen::Matrix3d P_ref = P0;
+  KalmanUpdateJoseph<3, 2>(z - h, H, R, HUGE_VAL, &x_ref, &P_ref);
+  EXPECT_LT((x_one - x_ref).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((P_one - P_ref).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST(KalmanUpdate, IteratedUpdateGatesOnThePriorInnovation) {
+  Eigen::Vector3d x(1.0, 1.0, 0.0);
+  Eigen::Matrix3d P = Eigen::Matrix3d::Identity();
+  const Eigen::Matrix3d P0 = P;
+  const Eigen::Matrix2d R = Eigen::Matrix2d::Identity();
+  const KalmanUpdateInfo info = IteratedKalmanUpdateJoseph<3, 2>(
+      Eigen::Vector2d(100.0, 0.0), ScaledPoint, R, 21.0, &x, &P, 0, 10, 1e-9);
+  EXPECT_EQ(info.outcome, KalmanUpdateOutcome::kGated);
+  // S = H P H^T + R with H = [I, -p] at p = (1, 1): nu^T S^-1 nu.
+  Eigen::Matrix<double, 2, 3> H;
+  H << 1, 0, -1, 0, 1, -1;
+  const Eigen::Matrix2d S = H * P0 * H.transpose() + R;
+  const Eigen::Vector2d nu(99.0, -1.0);
+  EXPECT_NEAR(info.nis, nu.dot(S.ldlt().solve(nu)), 1e-9);
+  EXPECT_EQ(x, Eigen::Vector3d(1.0, 1.0, 0.0));
+  EXPECT_EQ(P, P0);
+}
+
 }  // namespace
 }  // namespace limbnav
