@@ -626,6 +626,40 @@ TEST(Ekf, EstimatedRadiusBiasIsHonestAndFindsTheBias) {
   EXPECT_GT(nees_one_step.front(), 3.0 * hi6);
 }
 
+TEST(Ekf, GaussMarkovRadiusBiasRelaxesToItsPriorAcrossAGap) {
+  // With radius_bias_tau_s > 0 and no measurements after frame 300, the
+  // variance of dr must follow the closed form of a first-order
+  // Gauss-Markov process over the whole gap, sigma^2(T) = a^2 sigma^2(0) +
+  // (1 - a^2) s^2 with a = exp(-T / tau), while the filter composes it from
+  // its RK4 steps; and dr's estimate decays by a.
+  const SyntheticArc& arc = DefaultArc();
+  const SyntheticTruth truth = PropagateSyntheticTruth(arc, {}, 0);
+  std::vector<MeasurementRow> rows =
+      SynthesizeMeasurements(arc, truth, {}, nullptr, 100);
+  const int last_measured = 299;
+  rows.erase(rows.begin() + last_measured + 1, rows.end());
+  FilterOptions options = TruthMatchedOptions();
+  options.estimate_radius_bias = true;
+  options.consider_radius_bias_px = 0.3;
+  options.radius_bias_tau_s = 20.0 * 3600.0;
+  const ArcRun r = MakeRun(rows, truth, options, 0);
+  const FilterRun run = RunNavFilter(r.epochs, r.init, options, arc.table);
+  ASSERT_EQ(run.status, FilterStatus::kOk) << run.message;
+  const NavEpochEstimate& before = run.epochs[last_measured];
+  const NavEpochEstimate& after = run.epochs.back();
+  ASSERT_EQ(after.status, NavEpochStatus::kPropagated);
+  EXPECT_LT(before.radius_bias_sigma_px, 0.7 * options.consider_radius_bias_px);
+  const double T = r.epochs.back().tdb_s - r.epochs[last_measured].tdb_s;
+  const double a = std::exp(-T / options.radius_bias_tau_s);
+  const double s2 = std::pow(options.consider_radius_bias_px, 2);
+  const double expected_var =
+      a * a * std::pow(before.radius_bias_sigma_px, 2) + (1.0 - a * a) * s2;
+  EXPECT_NEAR(std::pow(after.radius_bias_sigma_px, 2), expected_var,
+              1e-12 * s2);
+  EXPECT_NEAR(after.radius_bias_px, a * before.radius_bias_px,
+              1e-12 * options.consider_radius_bias_px);
+}
+
 TEST(Ekf, EstimatedRadiusBiasNeedsItsPrior) {
   FilterOptions options;
   options.estimate_radius_bias = true;
