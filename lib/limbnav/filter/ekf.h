@@ -66,6 +66,21 @@ struct FilterOptions {
   // chain's radius-bias level measured in docs/results.md (issue 4). Needs
   // each epoch's limb_radius_px.
   double consider_radius_bias_px = 0.0;
+  // Estimate the radius bias instead of considering it: dr becomes a state
+  // of the filter (a random constant, or first-order Gauss-Markov with
+  // radius_bias_tau_s > 0), with consider_radius_bias_px as its prior and
+  // steady-state 1 sigma, and the prediction m = m_geo (1 - dr / r_px) + b.
+  // The range scale it carries is observable through the dynamics: the
+  // range changes by 60 % over the arc while the Moon's apparent size
+  // follows it (the study's filter absorbed the same error in b instead).
+  bool estimate_radius_bias = false;
+  double radius_bias_tau_s = 0.0;  // 0 = random constant
+  // With either parameter on, the update of the augmented state is
+  // iterated (kalman_update.h): h is bilinear in the position and dr, and
+  // a Jacobian taken at a start 10 % of the range off points dr along the
+  // wrong line of sight (docs/filter.md). At most this many
+  // linearisations; 1 is the one-step EKF update.
+  int max_update_iterations = 10;
   // Second consider parameter: 1 sigma [px] of a shift of the limb's
   // centre towards the Sun's direction on the sky, common to all frames
   // (the lit half-arc's share of the chain's bias). The STR's roll changes
@@ -165,6 +180,10 @@ struct NavEpochEstimate {
   Eigen::Vector3d innovation_km =
       Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
   double nis = std::numeric_limits<double>::quiet_NaN();
+  // The estimated radius bias and its 1 sigma [px] (estimate_radius_bias;
+  // NaN otherwise).
+  double radius_bias_px = std::numeric_limits<double>::quiet_NaN();
+  double radius_bias_sigma_px = std::numeric_limits<double>::quiet_NaN();
   bool gated() const { return status == NavEpochStatus::kGated; }
   bool has_estimate() const {
     return status != NavEpochStatus::kNotInitialized &&
@@ -182,6 +201,12 @@ struct FilterRun {
   int diverged_epoch = -1;
   int num_updates = 0;
   int num_gated = 0;
+  // Iterated updates of the augmented state (consider or estimated
+  // parameters): the most linearisations one update took, and how many
+  // updates stopped at the iteration limit without meeting the tolerance
+  // (applied with their last iterate, and logged).
+  int max_update_iterations = 0;
+  int num_unconverged_updates = 0;
   double gate_threshold = 0.0;
   std::vector<NavEpochEstimate> epochs;  // one per input epoch
 };
