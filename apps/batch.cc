@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "apps/batch_setup.h"
+#include "apps/command.h"
 #include "apps/common_flags.h"
 #include "limbnav/batch/batch_io.h"
 #include "limbnav/eval/batch_evaluation.h"
@@ -246,13 +247,13 @@ int BatchMain() {
                  "limbnav batch: the solver did not converge (%s); no "
                  "calibration file written\n",
                  result.message.c_str());
-    return 3;
+    return kExitNoEstimate;
   }
   if (!result.covariance_ok) {
     std::fprintf(stderr,
                  "limbnav batch: %s; no calibration file written\n",
                  result.covariance_message.c_str());
-    return 3;
+    return kExitNoEstimate;
   }
   return 0;
 }

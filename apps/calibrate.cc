@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "apps/batch_setup.h"
+#include "apps/command.h"
 #include "apps/common_flags.h"
 #include "limbnav/eval/batch_evaluation.h"
 #include "limbnav/io/csv.h"
@@ -231,7 +232,7 @@ int CalibrateMain() {
         "limbnav calibrate: the joint run %s; no calibration file "
         "written\n",
         !last.converged ? "did not converge" : last.covariance_message.c_str());
-    return 3;
+    return kExitNoEstimate;
   }
   return 0;
 }

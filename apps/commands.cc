@@ -13,13 +13,20 @@ int MonteCarloMain();
 int BatchMain();
 int CalibrateMain();
 
+// The filter's tuning flags (apps/common_flags.cc), read by every command
+// that builds FilterOptionsFromFlags and uses all of them.
+#define LIMBNAV_FILTER_TUNING_FLAGS                                                  \
+  "bias_sigma_km,bias_tau_h,acc_sigma_kms2,acc_tau_h,consider_radius_bias_px," \
+  "consider_sun_offset_px"
+
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
       {"simulate",
        "simulate the STR's view along the scenario: trajectory, frames, "
        "images, STR outputs",
        "apps/simulate.cc",
-       &SimulateMain},
+       &SimulateMain,
+       "out"},
       {"design-arc",
        "find the epoch and halo start phase giving a wanted range span and "
        "phase angles",
@@ -30,19 +37,19 @@ const std::vector<Command>& Commands() {
        "(position and covariance per frame)",
        "apps/process.cc",
        &ProcessMain,
-       "dataset,images,config,frames,camera,threads"},
+       "dataset,images,config,calibration,frames,threads,out"},
       {"filter",
        "one EKF run over a dataset's measurements (truth not needed)",
        "apps/filter.cc",
        &FilterMain,
-       "dataset,images,config"},
+       "pipeline,out," LIMBNAV_FILTER_TUNING_FLAGS},
       {"montecarlo",
        "Monte Carlo campaign of the image chain over a processed dataset "
        "(Table 1 draws, re-estimation, EKF): summary.json, epochs.csv",
        "apps/montecarlo.cc",
        &MonteCarloMain,
-       "dataset,images,config,threads,edge_sigma_px,covariance_from_points,"
-       "correct_topography,exposure_sweep"},
+       "dataset,images,config,calibration,threads,edge_sigma_px,"
+       "covariance_from_points,correct_topography,exposure_sweep,out," LIMBNAV_FILTER_TUNING_FLAGS},
       {"batch",
        "the whole arc as one least-squares problem over a dataset's limb "
        "points: trajectory and in-flight calibration (batch.json, "
@@ -57,16 +64,19 @@ const std::vector<Command>& Commands() {
        "apps/calibrate.cc",
        &CalibrateMain,
        "dataset,images,config,calibration,limb_points,measurements,pipeline,"
-       "out,batch_params,dynamics,attitude_nuisance,huber_sigma,"
-       "max_iterations,acc_segment_h,inflate_correlated,terrain_offsets"},
+       "out,acc_sigma_kms2,acc_tau_h,dynamics,multiple_shooting,"
+       "attitude_nuisance,huber_sigma,max_iterations,acc_segment_h,"
+       "inflate_correlated,terrain_offsets"},
       {"locate",
        "Moon position and covariance from limb points in pixels (JSON)",
        "apps/locate.cc",
-       &LocateMain},
+       &LocateMain,
+       "out"},
       {"run",
        "the whole chain on the embedded default scenario (simulate, ...)",
        "apps/run.cc",
-       &RunMain},
+       &RunMain,
+       "out,overwrite"},
   };
   return commands;
 }

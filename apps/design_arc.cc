@@ -51,6 +51,18 @@ int DesignArcMain() {
   search.epoch_step_hours = FLAGS_epoch_step_hours;
   search.phase_step = FLAGS_phase_step;
   search.verify = FLAGS_candidates;
+  search.progress = !FLAGS_quiet;
+  if (!FLAGS_quiet) {
+    std::fprintf(stderr,
+                 "design-arc: %.0f days from %s in %.3g h steps, start "
+                 "phases in steps of %.3g, %d candidates verified on the full "
+                 "truth (about 5 min of CPU with the defaults)\n",
+                 search.days,
+                 search.from_utc.c_str(),
+                 search.epoch_step_hours,
+                 search.phase_step,
+                 search.verify);
+  }
   const auto candidates = DesignArc(base, targets, search);
   std::printf("%-26s %8s %10s %10s %10s %10s %8s %8s %8s\n",
               "epoch_utc",

@@ -5,6 +5,7 @@
 
 #include <cstdio>
 
+#include "apps/command.h"
 #include "apps/common_flags.h"
 #include "limbnav/eval/filter_evaluation.h"
 #include "limbnav/filter/nav_input.h"
@@ -104,7 +105,7 @@ int FilterMain() {
   }
   if (s.status != FilterStatus::kOk) {
     std::fprintf(stderr, "limbnav filter: %s\n", s.message.c_str());
-    return 4;
+    return kExitNoEstimate;
   }
   return 0;
 }

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "apps/command.h"
 #include "apps/common_flags.h"
 #include "limbnav/io/camera_io.h"
 #include "limbnav/util/error.h"
@@ -21,9 +22,7 @@ DEFINE_string(points,
 DEFINE_string(
     camera,
     "",
-    "Camera file (calibration/cameras/*.yaml): for locate, the camera "
-    "of the points; for process, the camera the chain uses (default: "
-    "the dataset's scenario camera).");
+    "Camera file of the points (calibration/cameras/*.yaml).");
 DEFINE_string(body,
               "moon",
               "moon (sphere of 1737.4 km), a radius in km, or semi-axes a,b,c "
@@ -76,7 +75,7 @@ int LocateMain() {
   } else {
     WriteFileAtomic(FLAGS_out, json);
   }
-  return result.ok() ? 0 : 4;
+  return result.ok() ? 0 : kExitNoEstimate;
 }
 
 }  // namespace limbnav

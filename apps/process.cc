@@ -33,7 +33,7 @@ DEFINE_string(overlay,
 DEFINE_string(solver,
               "",
               "Christian-Robinson solver: tls, ols or bias_compensated "
-              "(default: the configuration's).");
+              "(also written bcls) (default: the configuration's).");
 
 DEFINE_string(pipeline,
               "",
@@ -75,7 +75,10 @@ DEFINE_bool(write_str,
 DEFINE_bool(evaluate,
             false,
             "After processing, compare with the truth in frames.csv and write "
-            "evaluation.csv and evaluation.md beside measurements.csv.");
+            "evaluation.csv and evaluation.md beside measurements.csv. A "
+            "dataset without truth (recorded data) is processed as without "
+            "--evaluate, with a note that there is nothing to evaluate "
+            "(exit 0).");
 
 namespace limbnav {
 
@@ -124,7 +127,10 @@ int ProcessMain() {
       std::printf("evaluation: %s\n",
                   (summary.out_dir / "evaluation.md").string().c_str());
     } else {
-      std::cout << "  (no truth columns in frames.csv: not evaluated)\n";
+      std::cout << "  --evaluate: nothing to evaluate: "
+                << (options.dataset_dir / "frames.csv").string()
+                << " has no truth columns (recorded data); the results "
+                   "above are written\n";
     }
   }
   return 0;

@@ -22,6 +22,9 @@
 #include "limbnav/sim/simulate.h"
 #include "limbnav/util/error.h"
 #include "limbnav/util/file.h"
+#include "limbnav/util/progress.h"
+
+DECLARE_bool(overwrite);
 
 namespace limbnav {
 
@@ -99,6 +102,10 @@ int RunMain() {
   simulate.out_dir = out;
   simulate.quiet = FLAGS_quiet;
   simulate.segments = true;
+  simulate.overwrite = FLAGS_overwrite;
+  simulate.Check();  // before the stage names are printed
+  std::printf("run: simulate: the default scenario into %s\n", out.c_str());
+  SetProgressStage("run: simulate");
   const SimulateSummary s = RunSimulate(scenario, simulate);
   std::printf("run: simulate: %d frames in %s (%.1f s)\n",
               s.frames,
@@ -122,6 +129,8 @@ int RunMain() {
     process.threads = 0;
     process.quiet = FLAGS_quiet;
     process.overlay_frames = {0, 432, 864};
+    std::printf("run: process %s: the limb chain on images/%s\n", set, set);
+    SetProgressStage(std::string("run: process ") + set);
     const ProcessSummary p = RunProcess(process);
     std::printf("run: process %s: %d of %d frames ok -> %s (%.1f s)\n",
                 set,
@@ -148,6 +157,7 @@ int RunMain() {
         LoadCalibrationFile(std::filesystem::path(out) / "calibration.yaml"),
         &filter);
     filter.threads = 0;
+    SetProgressStage(std::string("run: filter ") + set);
     const FilterFilesSummary f = RunFilterFiles(filter);
     std::printf("run: filter %s: %s, %d updates, %d gated",
                 set,

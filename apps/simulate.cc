@@ -59,6 +59,10 @@ DEFINE_uint64(knowledge_seed,
               0,
               "Seed of the pre-flight calibration draw and the attitude "
               "knowledge errors (default: the scenario's knowledge.seed).");
+DEFINE_bool(overwrite,
+            false,
+            "Replace an existing --out directory and everything in it "
+            "(without it an existing, non-empty --out is refused).");
 DEFINE_bool(exposure_sweep,
             false,
             "Also render an over-exposed set per exposure of the scenario's "
@@ -111,6 +115,7 @@ int SimulateMain() {
   options.frames = ParseFrameList(FLAGS_frames);
   options.threads = FLAGS_threads;
   options.exposure_sweep = FLAGS_exposure_sweep;
+  options.overwrite = FLAGS_overwrite;
   options.Check();
   const SimulateSummary s = RunSimulate(scenario, options);
   std::printf(

@@ -46,7 +46,8 @@ HorizonSolver ParseSolver(const std::string& name) {
   if (name == "bcls" || name == "bias_compensated") {
     return HorizonSolver::kBiasCompensatedLeastSquares;
   }
-  ThrowError("solver must be tls, ols or bias_compensated (bcls), got '" +
+  ThrowError("process: solver must be tls, ols or bias_compensated (also "
+             "written bcls), got '" +
              name + "'");
 }
 
@@ -109,9 +110,7 @@ void ProcessOptions::Check() const {
       pipeline.empty() || pipeline == "nominal" || pipeline == "overexposed",
       "process: pipeline must be nominal or overexposed, got '" << pipeline
                                                                 << "'");
-  LIMBNAV_REQUIRE(
-      solver.empty() || solver == "tls" || solver == "ols" || solver == "bcls",
-      "process: solver must be tls, ols or bcls, got '" << solver << "'");
+  if (!solver.empty()) ParseSolver(solver);  // the spellings it accepts
   LIMBNAV_REQUIRE(correct_overexposure >= -1 && correct_overexposure <= 1,
                   "process: correct_overexposure must be -1, 0 or 1");
   LIMBNAV_REQUIRE(correct_topography >= -1 && correct_topography <= 1,
@@ -297,6 +296,22 @@ ProcessSummary RunProcess(const ProcessOptions& options) {
     }
   }
 
+  // Nothing to process is bad input, refused before anything is written.
+  LIMBNAV_REQUIRE(std::any_of(frames.begin(), frames.end(), has_input),
+                  (mode == Mode::kImages      ? image_dir
+                   : mode == Mode::kSegments ? recorded.path
+                                             : options.limb_points)
+                          .string()
+                      << ": no input for any of the "
+                      << (options.frames.empty() ? ctx.frames.size()
+                                                 : options.frames.size())
+                      << (options.frames.empty() ? " frames of frames.csv"
+                                                 : " frames of --frames")
+                      << " (expected "
+                      << (mode == Mode::kImages     ? "NNNN.png"
+                          : mode == Mode::kSegments ? "NNNN.segments.csv"
+                                                    : "NNNN.csv")
+                      << "); nothing to process");
   const int n = static_cast<int>(frames.size());
   std::vector<LimbFrameResult> results(n);
   std::vector<double> decode_us(n, 0.0);

@@ -12,6 +12,7 @@
 #include "limbnav/sim/trajectory.h"
 #include "limbnav/util/error.h"
 #include "limbnav/util/parallel.h"
+#include "limbnav/util/progress.h"
 
 namespace limbnav {
 
@@ -80,6 +81,9 @@ std::vector<ArcCandidate> DesignArc(const Scenario& base,
   // (1) CR3BP arcs on the start-phase grid.
   const int num_phases = static_cast<int>(1.0 / search.phase_step);
   std::vector<PhaseArc> arcs(num_phases);
+  SetProgressStage("design-arc (1/4)");
+  Progress phase_progress(num_phases, "start phases (CR3BP arcs)",
+                          search.progress);
   ParallelFor(num_phases, 0, [&](int i) {
     PhaseArc& arc = arcs[i];
     arc.start_phase = i * search.phase_step;
@@ -100,13 +104,18 @@ std::vector<ArcCandidate> DesignArc(const Scenario& base,
     arc.dist_last_nd = (states.back().head<3>() - moon_nd).norm();
     arc.moon_to_sc_first_nd = states.front().head<3>() - moon_nd;
     arc.moon_to_sc_last_nd = states.back().head<3>() - moon_nd;
+    phase_progress.Advance();
   });
+  phase_progress.Finish();
 
   // (2) Epoch geometry on the epoch grid.
   const double tdb_from = UtcIsoToTdbSeconds(search.from_utc);
   const int num_epochs =
       static_cast<int>(search.days * 24.0 / search.epoch_step_hours) + 1;
   std::vector<EpochGeometry> epochs(num_epochs);
+  SetProgressStage("design-arc (2/4)");
+  Progress epoch_progress(num_epochs, "epochs (ephemeris geometry)",
+                          search.progress);
   ParallelFor(num_epochs, 0, [&](int j) {
     EpochGeometry& e = epochs[j];
     e.tdb_s = tdb_from + j * search.epoch_step_hours * 3600.0;
@@ -115,7 +124,9 @@ std::vector<ArcCandidate> DesignArc(const Scenario& base,
         ComputeEarthMoonSynodicFrame(e.tdb_s + duration_s).length_km;
     e.sun_first_syn = SunInSynodic(e.tdb_s);
     e.sun_last_syn = SunInSynodic(e.tdb_s + duration_s);
+    epoch_progress.Advance();
   });
+  epoch_progress.Finish();
 
   // Predicted score of every pair; keep the best per epoch.
   std::vector<ArcCandidate> predicted(num_epochs);
@@ -197,6 +208,10 @@ std::vector<ArcCandidate> DesignArc(const Scenario& base,
                     c.phase_last_deg);
     return c;
   };
+  SetProgressStage("design-arc (3/4)");
+  Progress refine_progress(static_cast<int>(shortlist.size()),
+                           "candidates refined on the full truth (Nelder-Mead)",
+                           search.progress);
   ParallelFor(static_cast<int>(shortlist.size()), 0, [&](int i) {
     const double tdb0 = UtcIsoToTdbSeconds(shortlist[i].epoch_utc);
     // Epochs are kept on whole minutes so the scenario file reads cleanly.
@@ -248,11 +263,17 @@ std::vector<ArcCandidate> DesignArc(const Scenario& base,
                           [](const ArcCandidate& a, const ArcCandidate& b) {
                             return a.score < b.score;
                           });
+    refine_progress.Advance();
   });
+  refine_progress.Finish();
   // (4) Newton's method on the two range equations r(first) = target and
   // r(last) = target over (epoch, start phase), with finite-difference
   // Jacobians on the full truth; the phase angles follow. Kept when it
   // lowers the score.
+  SetProgressStage("design-arc (4/4)");
+  Progress newton_progress(static_cast<int>(shortlist.size()),
+                           "candidates solved (Newton) and run on every frame",
+                           search.progress);
   ParallelFor(static_cast<int>(shortlist.size()), 0, [&](int i) {
     double tdb = UtcIsoToTdbSeconds(shortlist[i].epoch_utc);
     double phase = shortlist[i].start_phase;
@@ -290,7 +311,10 @@ std::vector<ArcCandidate> DesignArc(const Scenario& base,
             .substr(0, 19);
     shortlist[i] =
         evaluate(epoch_utc, shortlist[i].start_phase, /*every_frame=*/true);
+    newton_progress.Advance();
   });
+  newton_progress.Finish();
+  SetProgressStage("");
   std::sort(shortlist.begin(),
             shortlist.end(),
             [](const ArcCandidate& a, const ArcCandidate& b) {

@@ -45,6 +45,7 @@ struct ArcSearch {
   double phase_step = 0.002;   // start_phase grid
   int verify = 40;             // candidates re-run with the full truth
   int refine_iterations = 40;  // Nelder-Mead iterations per candidate
+  bool progress = false;       // progress of each stage on stderr
   void Check() const;
 };
 

@@ -19,53 +19,11 @@
 #include "limbnav/util/error.h"
 #include "limbnav/util/file.h"
 #include "limbnav/util/parallel.h"
+#include "limbnav/util/staging.h"
 
 namespace limbnav {
 
 namespace {
-
-// A directory that is removed on destruction unless released.
-class StagingDir {
- public:
-  explicit StagingDir(const std::filesystem::path& final_dir)
-      : final_(final_dir), path_(TemporaryPathFor(final_dir)) {
-    std::error_code ec;
-    std::filesystem::create_directories(path_, ec);
-    LIMBNAV_REQUIRE(
-        !ec, path_.string() << ": cannot create (" << ec.message() << ")");
-  }
-  ~StagingDir() {
-    if (!committed_) {
-      std::error_code ec;
-      std::filesystem::remove_all(path_, ec);
-    }
-  }
-  const std::filesystem::path& path() const { return path_; }
-  // Replaces final_dir by the staged one (the old one is removed only after
-  // the new one is in place).
-  void Commit() {
-    std::error_code ec;
-    std::filesystem::path old;
-    if (std::filesystem::exists(final_)) {
-      old = TemporaryPathFor(final_.string() + ".old");
-      std::filesystem::rename(final_, old, ec);
-      LIMBNAV_REQUIRE(!ec,
-                      final_.string()
-                          << ": cannot move aside (" << ec.message() << ")");
-    }
-    std::filesystem::rename(path_, final_, ec);
-    LIMBNAV_REQUIRE(!ec,
-                    final_.string() << ": cannot rename staging dir ("
-                                    << ec.message() << ")");
-    committed_ = true;
-    if (!old.empty()) std::filesystem::remove_all(old, ec);
-  }
-
- private:
-  std::filesystem::path final_;
-  std::filesystem::path path_;
-  bool committed_ = false;
-};
 
 OemMessage TrajectoryOem(const Scenario& scenario,
                          const TruthTrajectory& truth,
@@ -102,6 +60,14 @@ OemMessage TrajectoryOem(const Scenario& scenario,
 
 void SimulateOptions::Check() const {
   LIMBNAV_REQUIRE(!out_dir.empty(), "--out: an output directory is required");
+  // A dataset and the results under it are never replaced by accident.
+  std::error_code ec;
+  LIMBNAV_REQUIRE(overwrite || !std::filesystem::exists(out_dir, ec) ||
+                      (std::filesystem::is_directory(out_dir, ec) &&
+                       std::filesystem::is_empty(out_dir, ec)),
+                  out_dir.string()
+                      << ": exists; give --overwrite to replace it and "
+                         "everything in it (results too), or another --out");
 }
 
 SimulatedFrames BuildFrames(const Scenario& scenario,
@@ -180,7 +146,7 @@ SimulateSummary RunSimulate(const Scenario& scenario,
   const SensorCalibration calibration = NavigatorCalibration(scenario);
   SimulatedFrames frames = BuildFrames(scenario, truth, calibration);
 
-  StagingDir staging(options.out_dir);
+  StagingDirectory staging(options.out_dir);
   SimulateSummary summary;
   if (options.images) {
     const auto render_start = std::chrono::steady_clock::now();

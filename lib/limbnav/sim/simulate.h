@@ -29,6 +29,9 @@ struct SimulateOptions {
   std::vector<int> frames;        // frames to render (empty = all)
   int threads = 0;                // 0 = all cores
   bool exposure_sweep = false;    // also the imaging.exposure_sweep_ms sets
+  // Replace an existing out_dir (else an existing, non-empty out_dir is
+  // refused: a dataset and its results are never replaced by accident).
+  bool overwrite = false;
   void Check() const;
 };
 

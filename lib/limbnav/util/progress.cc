@@ -6,6 +6,23 @@
 
 namespace limbnav {
 
+namespace {
+std::mutex stage_mutex;
+std::string& Stage() {
+  static std::string stage;
+  return stage;
+}
+std::string StagePrefix() {
+  std::lock_guard<std::mutex> lock(stage_mutex);
+  return Stage().empty() ? std::string() : Stage() + ": ";
+}
+}  // namespace
+
+void SetProgressStage(const std::string& stage) {
+  std::lock_guard<std::mutex> lock(stage_mutex);
+  Stage() = stage;
+}
+
 Progress::Progress(int total, std::string label, bool enabled)
     : total_(total),
       label_(std::move(label)),
@@ -51,7 +68,8 @@ void Progress::Draw(bool final_line) {
     bar.resize(kWidth, '.');
     std::snprintf(line,
                   sizeof(line),
-                  "\r[%s] %d/%d %s  %.0f s elapsed, %.0f s left   ",
+                  "\r%s[%s] %d/%d %s  %.0f s elapsed, %.0f s left   ",
+                  StagePrefix().c_str(),
                   bar.c_str(),
                   done_,
                   total_,
@@ -63,7 +81,9 @@ void Progress::Draw(bool final_line) {
   } else {
     std::snprintf(line,
                   sizeof(line),
-                  "progress: %d/%d %s (%.0f%%), %.0f s elapsed, %.0f s left\n",
+                  "progress: %s%d/%d %s (%.0f%%), %.0f s elapsed, %.0f s "
+                  "left\n",
+                  StagePrefix().c_str(),
                   done_,
                   total_,
                   label_.c_str(),

@@ -9,6 +9,11 @@
 
 namespace limbnav {
 
+// The name of the stage under way, printed before every progress line of
+// this process ("process nominal: [####....] 120/865 frames ..."), so that
+// the bars of a multi-stage command say what they count. Empty: none.
+void SetProgressStage(const std::string& stage);
+
 class Progress {
  public:
   // total: number of items; label: what is counted ("frames", "runs").
