@@ -1,5 +1,8 @@
 #include "limbnav/io/png_io.h"
 
+#include <algorithm>
+#include <cstdint>
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
 #include "limbnav/util/error.h"
@@ -19,7 +22,44 @@ void WritePng16(const std::filesystem::path& path,
   WriteFileAtomic(path, std::string(bytes.begin(), bytes.end()));
 }
 
+namespace {
+
+// The size a PNG's IHDR chunk declares (bytes 16-23, big-endian), checked
+// against kMaxPngSidePx; other files are left to the decoder.
+void CheckPngHeaderSize(const std::string& bytes,
+                        const std::filesystem::path& path) {
+  static const char kSignature[] = "\x89PNG\r\n\x1a\n";
+  if (bytes.size() < 24 || bytes.compare(0, 8, kSignature, 8) != 0 ||
+      bytes.compare(12, 4, "IHDR") != 0) {
+    return;
+  }
+  auto be32 = [&](std::size_t at) {
+    uint32_t v = 0;
+    for (std::size_t i = 0; i < 4; ++i) {
+      v = (v << 8) | static_cast<unsigned char>(bytes[at + i]);
+    }
+    return v;
+  };
+  const uint32_t width = be32(16), height = be32(20);
+  LIMBNAV_REQUIRE(width <= kMaxPngSidePx && height <= kMaxPngSidePx,
+                  path.string() << ": " << width << " x " << height
+                                << " px, larger than the " << kMaxPngSidePx
+                                << " x " << kMaxPngSidePx
+                                << " px limbnav reads; refused before "
+                                   "decoding");
+}
+
+}  // namespace
+
 cv::Mat ReadPng16(const std::filesystem::path& path) {
+  {
+    // The header alone first: a huge file is refused without reading it.
+    std::ifstream in(path, std::ios::binary);
+    std::string header(24, '\0');
+    in.read(header.data(), 24);
+    header.resize(static_cast<std::size_t>(std::max<std::streamsize>(0, in.gcount())));
+    CheckPngHeaderSize(header, path);
+  }
   const std::string bytes = ReadFileToString(path);
   const std::vector<uchar> buffer(bytes.begin(), bytes.end());
   cv::Mat image = cv::imdecode(buffer, cv::IMREAD_UNCHANGED);

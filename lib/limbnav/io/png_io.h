@@ -12,8 +12,14 @@ namespace limbnav {
 void WritePng16(const std::filesystem::path& path,
                 const cv::Mat& image_u16,
                 int compression = 1);
+// The largest image side read [px]: a larger PNG (the STR's detector is
+// 1024 x 1024 px) is refused from its header, before it is decoded into
+// memory (8192 x 8192 x 16 bit is 128 MiB).
+constexpr int kMaxPngSidePx = 8192;
+
 // Reads a PNG as CV_16UC1 (8-bit files are widened). Throws Error naming
-// the path if it is missing, not an image or not single-channel.
+// the path if it is missing, not an image, not single-channel, or larger
+// than kMaxPngSidePx on a side.
 cv::Mat ReadPng16(const std::filesystem::path& path);
 
 }  // namespace limbnav

@@ -1,6 +1,9 @@
 #include "limbnav/opnav/locate.h"
 
+#include <cerrno>
 #include <charconv>
+#include <cstring>
+#include <fstream>
 #include <cmath>
 #include <sstream>
 #include <string_view>
@@ -116,6 +119,11 @@ LimbPointsFile ParseLimbPointsCsv(const std::string& text,
         ParseFiniteReal(fields[col_u], source_name, line_number, "u_px");
     const double v =
         ParseFiniteReal(fields[col_v], source_name, line_number, "v_px");
+    LIMBNAV_REQUIRE(static_cast<long>(out.uv_px.size()) < kMaxLimbPoints,
+                    source_name << ":" << line_number << ": more than "
+                                << kMaxLimbPoints
+                                << " limb points (a limb has thousands); "
+                                   "refused");
     out.uv_px.emplace_back(u, v);
     if (col_sigma >= 0) {
       const double sigma = ParseFiniteReal(
@@ -133,7 +141,25 @@ LimbPointsFile ParseLimbPointsCsv(const std::string& text,
 }
 
 LimbPointsFile ReadLimbPointsCsv(const std::filesystem::path& path) {
-  return ParseLimbPointsCsv(ReadFileToString(path), path.string());
+  std::ifstream in(path, std::ios::binary);
+  LIMBNAV_REQUIRE(in.good(),
+                  path.string() << ": cannot open for reading ("
+                                << std::strerror(errno) << ")");
+  // In chunks, so that a small file costs little and a huge one (or an
+  // endless pipe) stops at the limit.
+  std::string text;
+  char chunk[1 << 16];
+  while (in) {
+    in.read(chunk, sizeof(chunk));
+    text.append(chunk, static_cast<std::size_t>(in.gcount()));
+    LIMBNAV_REQUIRE(
+        static_cast<long>(text.size()) <= kMaxLimbPointsFileBytes,
+        path.string() << ": larger than " << (kMaxLimbPointsFileBytes >> 20)
+                      << " MiB, the limit for a limb points file (a limb has "
+                         "thousands of points); refused");
+  }
+  LIMBNAV_REQUIRE(!in.bad(), path.string() << ": read error");
+  return ParseLimbPointsCsv(text, path.string());
 }
 
 void LocateOptions::Check() const {

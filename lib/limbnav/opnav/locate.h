@@ -36,9 +36,18 @@ struct LimbPointsFile {
   std::vector<double> sigma_px;        // per point, or empty if no column
 };
 
-// source_name is used in error messages (normally the file path).
+// Resource limits: a limb in a 1024 x 1024 px image has a few thousand
+// points; files beyond these are refused (an Error naming the file) rather
+// than read into unbounded memory.
+constexpr int kMaxLimbPoints = 1000000;
+constexpr long kMaxLimbPointsFileBytes = 64L << 20;  // 64 MiB
+
+// source_name is used in error messages (normally the file path). More than
+// kMaxLimbPoints points are refused.
 LimbPointsFile ParseLimbPointsCsv(const std::string& text,
                                   const std::string& source_name);
+// Reads at most kMaxLimbPointsFileBytes (a larger file is refused without
+// being read whole; regular files, pipes alike).
 LimbPointsFile ReadLimbPointsCsv(const std::filesystem::path& path);
 
 struct LocateOptions {
