@@ -4,10 +4,16 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <regex>
+#include <set>
 #include <string>
+#include <vector>
 
 #include "limbnav/util/file.h"
 
@@ -433,6 +439,306 @@ TEST(Cli, BatchRefusesBadInputWithOneLine) {
   EXPECT_FALSE(
       std::filesystem::exists(dir / "results" / "nominal-default" / "batch"));
   std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace limbnav
+
+// Issue 14: strict command lines, exit codes, no replaced datasets.
+namespace limbnav {
+namespace {
+
+int CountLines(const std::string& s) {
+  return static_cast<int>(std::count(s.begin(), s.end(), '\n'));
+}
+
+// The flag names `limbnav help <command>` lists ("  --name (type; ...").
+std::vector<std::string> HelpFlags(const std::string& command) {
+  const CommandResult help = RunLimbnav("help " + command);
+  EXPECT_EQ(help.exit_code, 0) << command;
+  std::vector<std::string> flags;
+  const std::regex line("\n  --([a-z0-9_]+) \\(");
+  for (std::sregex_iterator it(help.out.begin(), help.out.end(), line), end;
+       it != end;
+       ++it) {
+    flags.push_back((*it)[1]);
+  }
+  return flags;
+}
+
+const std::vector<std::string>& CommandNames() {
+  static const std::vector<std::string> names = {"simulate",
+                                                 "design-arc",
+                                                 "process",
+                                                 "filter",
+                                                 "montecarlo",
+                                                 "batch",
+                                                 "calibrate",
+                                                 "locate",
+                                                 "run"};
+  return names;
+}
+
+// Every flag that some command has and another does not is refused by the
+// other with one line naming the flag and the command, exit 2, before
+// anything runs (gflags alone accepted every command's flags everywhere).
+TEST(CliStrict, EachCommandRefusesTheFlagsOfOthers) {
+  std::map<std::string, std::set<std::string>> own;
+  std::set<std::string> all;
+  for (const std::string& c : CommandNames()) {
+    const std::vector<std::string> flags = HelpFlags(c);
+    EXPECT_FALSE(flags.empty()) << c;
+    own[c].insert(flags.begin(), flags.end());
+    all.insert(flags.begin(), flags.end());
+  }
+  // What the help shows is what the command reads (a sample of each kind).
+  EXPECT_TRUE(own["simulate"].count("scenario") && own["simulate"].count("out"));
+  EXPECT_FALSE(own["simulate"].count("bias_sigma_km"));
+  EXPECT_TRUE(own["filter"].count("bias_sigma_km"));
+  EXPECT_TRUE(own["process"].count("calibration"));
+  EXPECT_FALSE(own["process"].count("camera"));
+  EXPECT_FALSE(own["design-arc"].count("out"));
+  int refused = 0;
+  for (const std::string& c : CommandNames()) {
+    // A few foreign flags of each command (all of them would take minutes
+    // of process start-ups): the first, the last and every seventh.
+    std::vector<std::string> foreign;
+    for (const std::string& f : all) {
+      if (!own[c].count(f)) foreign.push_back(f);
+    }
+    for (std::size_t i = 0; i < foreign.size(); ++i) {
+      if (i % 7 != 0 && i + 1 != foreign.size()) continue;
+      const CommandResult r = RunLimbnav(c + " --" + foreign[i] + "=1");
+      EXPECT_EQ(r.exit_code, 2) << c << " --" << foreign[i] << ": " << r.out;
+      EXPECT_EQ(r.out,
+                "limbnav " + c + ": unknown flag --" + foreign[i] +
+                    " for this command (see limbnav help " + c + ")\n");
+      ++refused;
+    }
+  }
+  EXPECT_GT(refused, 30);
+  // The spelling is the user's: hyphens, a single dash, --no for booleans.
+  EXPECT_EQ(RunLimbnav("simulate --bias-tau-h 3").out,
+            "limbnav simulate: unknown flag --bias-tau-h for this command "
+            "(see limbnav help simulate)\n");
+  EXPECT_EQ(RunLimbnav("locate -runs=3").exit_code, 2);
+  EXPECT_EQ(RunLimbnav("filter --noevaluate").exit_code, 2);
+  // Flags that exist nowhere, and gflags' and glog's own.
+  for (const char* flag : {"--no_such_flag=1", "--flagfile=/dev/null",
+                           "--v=2", "--logtostderr", "--fromenv=out"}) {
+    const CommandResult r = RunLimbnav(std::string("simulate ") + flag);
+    EXPECT_EQ(r.exit_code, 2) << flag << ": " << r.out;
+    EXPECT_EQ(r.out.rfind("limbnav simulate: unknown flag --", 0), 0u)
+        << flag << ": " << r.out;
+    EXPECT_EQ(CountLines(r.out), 1) << r.out;
+  }
+}
+
+// A bad value or a missing one: exit 2, one line that starts with the
+// command (gflags printed an unprefixed "ERROR:" and exited 1).
+TEST(CliStrict, BadFlagValuesGiveOnePrefixedLineAndExit2) {
+  struct Case {
+    std::string args, expected;
+  };
+  for (const Case& c :
+       {Case{"montecarlo --runs abc",
+             "limbnav montecarlo: --runs: 'abc' is not a valid int32 value"},
+        Case{"simulate --threads=2.5",
+             "limbnav simulate: --threads: '2.5' is not a valid int32"},
+        Case{"simulate --render=maybe",
+             "limbnav simulate: --render: 'maybe' is not a valid bool"},
+        Case{"filter --edge_sigma_px one",
+             "limbnav filter: --edge_sigma_px: 'one' is not a valid double"},
+        Case{"simulate --knowledge_seed=-1",
+             "limbnav simulate: --knowledge_seed: '-1' is not a valid uint64"},
+        Case{"simulate --out", "limbnav simulate: --out: needs a value"}}) {
+    const CommandResult r = RunLimbnav(c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args << ": " << r.out;
+    EXPECT_EQ(r.out.rfind(c.expected, 0), 0u) << c.args << ": " << r.out;
+    EXPECT_EQ(CountLines(r.out), 1) << c.args << ": " << r.out;
+    EXPECT_EQ(r.out.find("ERROR:"), std::string::npos) << r.out;
+  }
+  // No command is a usage error too; help is not.
+  EXPECT_EQ(RunLimbnav("").exit_code, 2);
+  EXPECT_EQ(RunLimbnav("help").exit_code, 0);
+  EXPECT_EQ(RunLimbnav("help no-such-command").exit_code, 2);
+}
+
+// The help's table of exit statuses, and the documents it points to exist
+// (it pointed to a DESIGN.md that is not in the repository).
+TEST(CliStrict, HelpListsExitCodesAndExistingDocuments) {
+  const CommandResult help = RunLimbnav("help");
+  EXPECT_EQ(help.out.find("DESIGN.md"), std::string::npos) << help.out;
+  for (const char* code : {"\n  0 ", "\n  1 ", "\n  2 ", "\n  3 ", "\n  130 "}) {
+    EXPECT_NE(help.out.find(code), std::string::npos) << code;
+  }
+  const std::regex doc("docs/[a-z_-]+\\.md");
+  int docs = 0;
+  for (std::sregex_iterator it(help.out.begin(), help.out.end(), doc), end;
+       it != end;
+       ++it, ++docs) {
+    EXPECT_TRUE(std::filesystem::exists(std::string(LIMBNAV_SOURCE_DIR) + "/" +
+                                        it->str()))
+        << it->str();
+  }
+  EXPECT_GE(docs, 2);
+  // The same table is in the README.
+  const std::string readme =
+      ReadFileToString(std::string(LIMBNAV_SOURCE_DIR) + "/README.md");
+  EXPECT_NE(readme.find("| 3 |"), std::string::npos);
+  EXPECT_NE(readme.find("| 130 |"), std::string::npos);
+}
+
+// Every --solver spelling the help advertises passes the option check (the
+// run then stops at the missing dataset, not at the solver); others do not.
+TEST(CliStrict, ProcessAcceptsEverySolverTheHelpAdvertises) {
+  const std::string help = RunLimbnav("help process").out;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(
+      help, m, std::regex("solver: ([a-z_]+), ([a-z_]+) or ([a-z_]+) "
+                          "\\(also written ([a-z_]+)\\)")))
+      << help;
+  const auto dir = TempDir() / "no_dataset";
+  for (int i = 1; i <= 4; ++i) {
+    const CommandResult r = RunLimbnav("process --quiet --solver " +
+                                       m[i].str() + " --dataset " +
+                                       dir.string());
+    EXPECT_EQ(r.exit_code, 2) << m[i] << ": " << r.out;
+    EXPECT_EQ(r.out.find("solver"), std::string::npos) << m[i] << ": " << r.out;
+    EXPECT_NE(r.out.find(dir.string()), std::string::npos) << r.out;
+  }
+  const CommandResult bad =
+      RunLimbnav("process --solver svd --dataset " + dir.string());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.out.find("solver must be tls, ols or bias_compensated"),
+            std::string::npos)
+      << bad.out;
+}
+
+// An existing dataset (and what a user added to it) is never replaced
+// without --overwrite: simulate and run refuse it with one line naming it.
+TEST(CliStrict, ExistingOutputIsReplacedOnlyWithOverwrite) {
+  const auto out = TempDir() / "existing";
+  std::filesystem::create_directories(out / "results");
+  WriteFileAtomic(out / "results" / "mine.txt", "user's result");
+  for (const std::string& command :
+       {std::string("simulate --norender --quiet"), std::string("run --quiet")}) {
+    const CommandResult r = RunLimbnav(command + " --out " + out.string());
+    EXPECT_EQ(r.exit_code, 2) << command << ": " << r.out;
+    EXPECT_NE(r.out.find(out.string() + ": exists"), std::string::npos)
+        << r.out;
+    EXPECT_NE(r.out.find("--overwrite"), std::string::npos) << r.out;
+    EXPECT_EQ(CountLines(r.out), 1) << r.out;
+    EXPECT_EQ(ReadFileToString(out / "results" / "mine.txt"), "user's result");
+  }
+  // An empty directory is not a dataset: it is used.
+  const auto empty = TempDir() / "empty";
+  std::filesystem::create_directories(empty);
+  EXPECT_EQ(RunLimbnav("simulate --norender --quiet --out " + empty.string())
+                .exit_code,
+            0);
+  EXPECT_TRUE(std::filesystem::exists(empty / "frames.csv"));
+  const CommandResult r = RunLimbnav(
+      "simulate --norender --quiet --overwrite --out " + out.string());
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_TRUE(std::filesystem::exists(out / "frames.csv"));
+  EXPECT_FALSE(std::filesystem::exists(out / "results" / "mine.txt"));
+  std::filesystem::remove_all(out);
+  std::filesystem::remove_all(empty);
+}
+
+// A staging directory left by a process that no longer runs is removed
+// (and named) by the next run; one of a running process is left alone.
+TEST(CliStrict, StaleStagingDirectoriesAreRemovedAndReported) {
+  const pid_t dead = ::fork();
+  if (dead == 0) ::_exit(0);
+  ASSERT_GT(dead, 0);
+  ::waitpid(dead, nullptr, 0);
+  const auto out = TempDir() / "staged";
+  const auto stale = TempDir() / ("staged.tmp-" + std::to_string(dead) + "-0");
+  const auto moved = TempDir() / ("staged.old.tmp-" + std::to_string(dead) + "-1");
+  const auto live =
+      TempDir() / ("staged.tmp-" + std::to_string(::getpid()) + "-0");
+  for (const auto& d : {stale, moved, live}) {
+    std::filesystem::create_directories(d / "images");
+    WriteFileAtomic(d / "images" / "0000.png", "x");
+  }
+  // The moved-aside dataset of a killed Commit is restored, then refused
+  // as an existing --out.
+  const CommandResult r =
+      RunLimbnav("simulate --norender --quiet --out " + out.string());
+  EXPECT_NE(r.out.find("removed " + stale.string()), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("restored " + out.string()), std::string::npos)
+      << r.out;
+  EXPECT_FALSE(std::filesystem::exists(stale));
+  EXPECT_FALSE(std::filesystem::exists(moved));
+  EXPECT_TRUE(std::filesystem::exists(out / "images" / "0000.png"));
+  EXPECT_TRUE(std::filesystem::exists(live));
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find(out.string() + ": exists"), std::string::npos) << r.out;
+  std::filesystem::remove_all(out);
+  std::filesystem::remove_all(live);
+}
+
+// process on a dataset without any input for its frames: exit 2 naming
+// the image folder, nothing written (it exited 0 with an empty
+// measurements.csv).
+TEST(CliStrict, ProcessWithoutImagesIsRefused) {
+  const auto dir = TempDir() / "no_images";
+  std::filesystem::create_directories(dir);
+  const std::string recorded =
+      std::string(LIMBNAV_SOURCE_DIR) + "/datasets/examples/recorded";
+  std::filesystem::copy_file(recorded + "/frames.csv", dir / "frames.csv");
+  std::filesystem::copy_file(recorded + "/calibration.yaml",
+                             dir / "calibration.yaml");
+  for (const std::string& frames : {std::string(""), std::string(" --frames 0,1")}) {
+    const CommandResult r = RunLimbnav("process --quiet --dataset " +
+                                       dir.string() + " --images nominal" +
+                                       frames);
+    EXPECT_EQ(r.exit_code, 2) << frames << ": " << r.out;
+    EXPECT_NE(r.out.find((dir / "images" / "nominal").string() +
+                         ": no input for any of the"),
+              std::string::npos)
+        << r.out;
+    EXPECT_EQ(CountLines(r.out), 1) << r.out;
+    EXPECT_FALSE(std::filesystem::exists(dir / "results")) << frames;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+// --evaluate on recorded data (no truth): the results are written, a note
+// says there is nothing to evaluate, exit 0 (it exited 2 after the run).
+TEST(CliStrict, EvaluateWithoutTruthSaysSoAndSucceeds) {
+  const std::string example =
+      std::string(LIMBNAV_SOURCE_DIR) + "/datasets/examples/recorded";
+  const auto out = TempDir() / "evaluate";
+  const CommandResult r = RunLimbnav(
+      "process --quiet --evaluate --dataset " + example +
+      " --images cam_a --pipeline nominal --out " + out.string());
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("--evaluate: nothing to evaluate"), std::string::npos)
+      << r.out;
+  EXPECT_TRUE(std::filesystem::exists(out / "measurements.csv"));
+  EXPECT_FALSE(std::filesystem::exists(out / "evaluation.md"));
+  std::filesystem::remove_all(out);
+}
+
+// design-arc prints each stage's progress (it printed nothing for minutes).
+TEST(CliStrict, DesignArcReportsProgress) {
+  const CommandResult r =
+      RunLimbnav("design-arc --days 1 --epoch_step_hours 6 --phase_step 0.05 "
+                 "--candidates 1");
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  for (const char* stage : {"design-arc (1/4)", "design-arc (2/4)",
+                            "design-arc (3/4)", "design-arc (4/4)"}) {
+    EXPECT_NE(r.out.find(stage), std::string::npos) << stage << ": " << r.out;
+  }
+  EXPECT_NE(r.out.find("best:"), std::string::npos) << r.out;
+  const CommandResult quiet =
+      RunLimbnav("design-arc --quiet --days 1 --epoch_step_hours 6 "
+                 "--phase_step 0.05 --candidates 1");
+  EXPECT_EQ(quiet.out.find("progress"), std::string::npos) << quiet.out;
 }
 
 }  // namespace

@@ -52,3 +52,12 @@ set_tests_properties(build_link_rule_violate_OFF PROPERTIES
 limbnav_add_test(NAME knowledge_test
   SRCS knowledge_test.cc
   DEPS sim pipeline filter io)
+# Failure behaviour of the executable: interrupts, kill and resume, resource
+# limits (docs/reliability.md).
+limbnav_add_test(NAME reliability_test
+  SRCS reliability_test.cc
+  DEPS util)
+target_compile_definitions(reliability_test PRIVATE
+  LIMBNAV_BINARY="$<TARGET_FILE:limbnav>"
+  LIMBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(reliability_test limbnav)

@@ -138,6 +138,10 @@ SimulatedFrames BuildFrames(const Scenario& scenario,
 
 SimulateSummary RunSimulate(const Scenario& scenario,
                             const SimulateOptions& options) {
+  // First what interrupted runs left beside DIR (a dataset moved aside by
+  // an unfinished replacement comes back), then the check that DIR is not
+  // replaced by accident.
+  RemoveStaleTemporaries(options.out_dir);
   options.Check();
   const auto start = std::chrono::steady_clock::now();
   // Everything that can fail on bad input happens before anything is

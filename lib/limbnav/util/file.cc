@@ -109,10 +109,23 @@ int CleanStaleEntry(const std::filesystem::path& entry, bool quiet) {
   return 1;
 }
 
+// "out/ds/" and "out/./ds" name the directory "out/ds", whose temporaries
+// are "out/ds.tmp-*" (not inside it).
+std::filesystem::path WithoutTrailingSlash(const std::filesystem::path& p) {
+  std::filesystem::path n = p.lexically_normal();
+  if (!n.has_filename() && n.has_parent_path()) n = n.parent_path();
+  return n;
+}
+
 }  // namespace
 
-int RemoveStaleTemporaries(const std::filesystem::path& final_path,
+int RemoveStaleTemporaries(const std::filesystem::path& final_path_in,
                            bool quiet) {
+  const std::filesystem::path final_path = WithoutTrailingSlash(final_path_in);
+  if (final_path.filename().empty() || final_path.filename() == "." ||
+      final_path.filename() == "..") {
+    return 0;
+  }
   const std::filesystem::path dir = final_path.has_parent_path()
                                         ? final_path.parent_path()
                                         : std::filesystem::path(".");
@@ -197,7 +210,7 @@ RemoveOnInterrupt::~RemoveOnInterrupt() {
 }
 
 StagingDirectory::StagingDirectory(const std::filesystem::path& final_dir)
-    : final_(final_dir), path_(TemporaryPathFor(final_dir)) {
+    : final_(WithoutTrailingSlash(final_dir)), path_(TemporaryPathFor(final_)) {
   RemoveStaleTemporaries(final_);
   std::lock_guard<std::mutex> lock(Registry().mutex);
   std::error_code ec;
