@@ -7,6 +7,7 @@
 
 #include <gflags/gflags.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <sstream>
 
@@ -18,6 +19,7 @@
 #include "limbnav/io/calibration.h"
 #include "limbnav/pipeline/process.h"
 #include "limbnav/util/error.h"
+#include "limbnav/util/staging.h"
 
 DECLARE_string(dataset);
 DECLARE_string(images);
@@ -98,6 +100,21 @@ void ParseBatchParams(const std::string& text, BatchOptions* options) {
                   "' (focal, center, distortion, tangential, misalignment, "
                   "radius_bias)");
     }
+  }
+}
+
+void RequireReplaceableOutputDir(const std::filesystem::path& out,
+                                 const std::vector<std::string>& names) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(out, ec)) return;
+  for (const auto& entry : std::filesystem::directory_iterator(out, ec)) {
+    const std::string name = entry.path().filename().string();
+    const bool own = std::find(names.begin(), names.end(), name) != names.end();
+    LIMBNAV_REQUIRE(own,
+                    "--out: " << out.string() << " holds " << name
+                              << ", which this command did not write; its "
+                                 "outputs replace the directory as a whole, "
+                                 "so give a new or empty directory");
   }
 }
 
@@ -184,20 +201,31 @@ int BatchMain() {
   const fs::path& dir = setup.dir;
   const fs::path& results = setup.results;
   const fs::path& frames_csv = setup.frames_csv;
+  const fs::path out =
+      FLAGS_out.empty() ? results / "batch" : fs::path(FLAGS_out);
+  RequireReplaceableOutputDir(out,
+                              {"batch.json",
+                               "ceres_report.txt",
+                               "trajectory.csv",
+                               "trajectory.oem",
+                               "calibration.yaml"});
   const BatchResult result = SolveBatch(frames, calibration, options);
 
   // The truth, when there is one, only now.
   const BatchTruthReport truth = EvaluateBatchAgainstTruth(
       frames_csv, dir / "scenario.yaml", frames, calibration, result);
   const bool good = result.converged && result.covariance_ok;
-  const fs::path out =
-      FLAGS_out.empty() ? results / "batch" : fs::path(FLAGS_out);
-  WriteBatchOutputs(out,
+  // The directory as one unit: a calibration.yaml of an earlier run never
+  // sits beside the batch.json of a run that did not converge, and a
+  // killed run leaves the previous directory whole.
+  StagingDirectory staging(out);
+  WriteBatchOutputs(staging.path(),
                     result,
                     options,
                     truth,
                     ReadFrameKnowledge(frames_csv),
                     /*write_calibration=*/good);
+  staging.Commit();
   std::printf(
       "batch: %s after %d iterations, weighted rms %.3f, %d of %d points "
       "down-weighted, %.1f s -> %s\n",

@@ -28,6 +28,13 @@ struct BatchSetup {
 // Validates the flags (limbnav::Error naming the flag) and loads the inputs.
 BatchSetup BatchSetupFromFlags(const char* command);
 
+// An output directory that a command replaces as a whole (batch/,
+// calibrate/): refused (limbnav::Error naming it and the first other
+// entry) when it exists and holds anything but the command's own outputs
+// `names`, so that --out pointing at a user's directory never deletes it.
+void RequireReplaceableOutputDir(const std::filesystem::path& out,
+                                 const std::vector<std::string>& names);
+
 // --batch_params' group=mode list into options.
 void ParseBatchParams(const std::string& text, BatchOptions* options);
 

@@ -15,6 +15,7 @@
 #include "limbnav/io/csv.h"
 #include "limbnav/util/error.h"
 #include "limbnav/util/file.h"
+#include "limbnav/util/staging.h"
 
 DEFINE_string(estimate,
               "focal,center,distortion,misalignment,radius_bias",
@@ -88,6 +89,8 @@ int CalibrateMain() {
   const BatchSetup setup = BatchSetupFromFlags("calibrate");
   const fs::path out =
       FLAGS_out.empty() ? setup.results / "calibrate" : fs::path(FLAGS_out);
+  RequireReplaceableOutputDir(
+      out, {"calibrate.csv", "calibrate.md", "calibration.yaml"});
 
   struct Run {
     std::string name;
@@ -116,7 +119,10 @@ int CalibrateMain() {
     runs.push_back(all);
   }
 
-  CsvWriter table(out / "calibrate.csv",
+  // The directory as one unit (as batch/): written in a staging directory
+  // that replaces `out` when complete.
+  StagingDirectory staging(out);
+  CsvWriter table(staging.path() / "calibrate.csv",
                   {"run",
                    "parameter",
                    "mode",
@@ -220,9 +226,12 @@ int CalibrateMain() {
     last = r;
   }
   table.Commit();
-  WriteFileAtomic(out / "calibrate.md", md);
+  WriteFileAtomic(staging.path() / "calibrate.md", md);
   const bool good = last.converged && last.covariance_ok;
-  if (good) WriteCalibrationFile(out / "calibration.yaml", last.calibrated);
+  if (good) {
+    WriteCalibrationFile(staging.path() / "calibration.yaml", last.calibrated);
+  }
+  staging.Commit();
   std::printf("calibrate: %s -> %s\n",
               good ? "calibration.yaml written" : "no calibration file",
               out.string().c_str());

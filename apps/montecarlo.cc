@@ -23,6 +23,7 @@
 #include "limbnav/sim/scenario.h"
 #include "limbnav/util/error.h"
 #include "limbnav/util/file.h"
+#include "limbnav/util/staging.h"
 #ifdef LIMBNAV_WITH_MPI
 #include "limbnav/mc/mc_mpi.h"
 #endif
@@ -252,6 +253,9 @@ int MonteCarloMain() {
   // dataset's scenario (its truth) and the rendering geometry of frames.csv.
   sweep_options.render = [&](const std::vector<double>& exposures_ms,
                              const std::filesystem::path& staging) {
+    // Interrupted, the half-rendered sets go (the sweep removes a left-over
+    // staging directory itself when it starts again).
+    const RemoveOnInterrupt remove_on_interrupt(staging);
     const std::filesystem::path dir(FLAGS_dataset);
     Scenario scenario = LoadScenarioFile((dir / "scenario.yaml").string());
     scenario.imaging.exposure_sweep_ms = exposures_ms;
