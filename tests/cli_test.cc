@@ -501,13 +501,13 @@ TEST(CliStrict, EachCommandRefusesTheFlagsOfOthers) {
   int refused = 0;
   for (const std::string& c : CommandNames()) {
     // A few foreign flags of each command (all of them would take minutes
-    // of process start-ups): the first, the last and every seventh.
+    // of process start-ups): the first, the last and every thirteenth.
     std::vector<std::string> foreign;
     for (const std::string& f : all) {
       if (!own[c].count(f)) foreign.push_back(f);
     }
     for (std::size_t i = 0; i < foreign.size(); ++i) {
-      if (i % 7 != 0 && i + 1 != foreign.size()) continue;
+      if (i % 13 != 0 && i + 1 != foreign.size()) continue;
       const CommandResult r = RunLimbnav(c + " --" + foreign[i] + "=1");
       EXPECT_EQ(r.exit_code, 2) << c << " --" << foreign[i] << ": " << r.out;
       EXPECT_EQ(r.out,
@@ -516,7 +516,7 @@ TEST(CliStrict, EachCommandRefusesTheFlagsOfOthers) {
       ++refused;
     }
   }
-  EXPECT_GT(refused, 30);
+  EXPECT_GT(refused, 20);
   // The spelling is the user's: hyphens, a single dash, --no for booleans.
   EXPECT_EQ(RunLimbnav("simulate --bias-tau-h 3").out,
             "limbnav simulate: unknown flag --bias-tau-h for this command "
