@@ -65,4 +65,4 @@ wait
   for ((row = 0; row < 1024; ++row)); do echo "0,$row,0,1024"; done
 } > "$WORK/lit.segments.csv"
 measure "every_pixel_lit" "$BIN" process --quiet --dataset "$EXAMPLE" --images seq \
-  --pipeline overexposed --frames 0 --segments "$WORK/lit.segments.csv" --out "$WORK/lit_out"
+  --pipeline overexposed --frame_exposure_ms 200 --frames 0 --segments "$WORK/lit.segments.csv" --out "$WORK/lit_out"

@@ -417,7 +417,8 @@ TEST(Reliability, FrameWithEveryPixelLitIsProcessedAndReported) {
   const auto start = Clock::now();
   const int code = RunMeasured(
       "process --quiet --dataset " + example +
-          " --images seq --pipeline overexposed --frames 0 --segments " +
+          " --images seq --pipeline overexposed --frame_exposure_ms 200 "
+          "--frames 0 --segments " +
           segments.string() + " --out " + out.string(),
       &text,
       &rss_mib);
@@ -426,7 +427,8 @@ TEST(Reliability, FrameWithEveryPixelLitIsProcessedAndReported) {
   EXPECT_EQ(code, 0) << text;
   EXPECT_NE(text.find("0 of 1 frames ok"), std::string::npos) << text;
   const std::string csv = ReadFileToString(out / "measurements.csv");
-  EXPECT_EQ(csv.find("\n0,ok,"), std::string::npos) << csv;
+  // The chain saw the 1024 segments and found no edge among them.
+  EXPECT_NE(csv.find("\n0,too_few_points,1024,0,"), std::string::npos) << csv;
   std::printf("every pixel lit: processed in %.2f s, peak RSS %.0f MiB\n",
               wall_s,
               rss_mib);
