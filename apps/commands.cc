@@ -15,7 +15,7 @@ int CalibrateMain();
 
 // The filter's tuning flags (apps/common_flags.cc), read by every command
 // that builds FilterOptionsFromFlags and uses all of them.
-#define LIMBNAV_FILTER_TUNING_FLAGS                                                  \
+#define LIMBNAV_FILTER_TUNING_FLAGS                                            \
   "bias_sigma_km,bias_tau_h,acc_sigma_kms2,acc_tau_h,consider_radius_bias_px," \
   "consider_sun_offset_px"
 
@@ -49,7 +49,8 @@ const std::vector<Command>& Commands() {
        "apps/montecarlo.cc",
        &MonteCarloMain,
        "dataset,images,config,calibration,threads,edge_sigma_px,"
-       "covariance_from_points,correct_topography,exposure_sweep,out," LIMBNAV_FILTER_TUNING_FLAGS},
+       "covariance_from_points,correct_topography,exposure_sweep,"
+       "out," LIMBNAV_FILTER_TUNING_FLAGS},
       {"batch",
        "the whole arc as one least-squares problem over a dataset's limb "
        "points: trajectory and in-flight calibration (batch.json, "

@@ -50,11 +50,10 @@ const char kExitCodeTable[] =
     "       removed, completed ones kept\n";
 
 void PrintUsage(std::FILE* out) {
-  std::fprintf(
-      out,
-      "limbnav: Moon limb-based optical navigation with star-tracker "
-      "images\n\nUsage: limbnav <command> [--flag=value ...]\n\n"
-      "Commands:\n");
+  std::fprintf(out,
+               "limbnav: Moon limb-based optical navigation with star-tracker "
+               "images\n\nUsage: limbnav <command> [--flag=value ...]\n\n"
+               "Commands:\n");
   for (const Command& command : Commands()) {
     std::fprintf(out, "  %-12s %s\n", command.name, command.summary);
   }
@@ -124,13 +123,15 @@ struct UsageError {
 void ParseCommandFlags(const Command& command, int argc, char** argv) {
   const std::vector<gflags::CommandLineFlagInfo> allowed =
       AllowedFlags(command);
-  auto find = [&](const std::string& name) -> const gflags::CommandLineFlagInfo* {
+  auto find =
+      [&](const std::string& name) -> const gflags::CommandLineFlagInfo* {
     for (const auto& flag : allowed) {
       if (flag.name == name) return &flag;
     }
     return nullptr;
   };
-  const std::string see = std::string(" (see limbnav help ") + command.name + ")";
+  const std::string see =
+      std::string(" (see limbnav help ") + command.name + ")";
   bool flags_done = false;
   for (int i = 2; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -161,7 +162,8 @@ void ParseCommandFlags(const Command& command, int argc, char** argv) {
       value = "true";
     } else if (flag != nullptr && !has_value) {
       if (i + 1 >= argc) {
-        throw UsageError{written + ": needs a value (" + flag->type + ")" + see};
+        throw UsageError{written + ": needs a value (" + flag->type + ")" +
+                         see};
       }
       value = argv[++i];
     }
@@ -189,8 +191,8 @@ int main(int argc, char** argv) {
     limbnav::PrintUsage(stderr);
     return limbnav::kExitUsage;
   }
-  if (std::strcmp(argv[1], "help") == 0 || std::strcmp(argv[1], "--help") == 0 ||
-      std::strcmp(argv[1], "-h") == 0) {
+  if (std::strcmp(argv[1], "help") == 0 ||
+      std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0) {
     if (argc >= 3 && std::strcmp(argv[1], "help") == 0) {
       for (const Command& command : limbnav::Commands()) {
         if (argv[2] == std::string(command.name)) {
@@ -211,9 +213,8 @@ int main(int argc, char** argv) {
     if (argv[1] == std::string(candidate.name)) command = &candidate;
   }
   if (command == nullptr) {
-    std::fprintf(stderr,
-                 "limbnav: unknown command '%s' (see limbnav help)\n",
-                 argv[1]);
+    std::fprintf(
+        stderr, "limbnav: unknown command '%s' (see limbnav help)\n", argv[1]);
     return limbnav::kExitUsage;
   }
   for (int i = 2; i < argc; ++i) {
@@ -241,9 +242,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "limbnav %s: error: %s\n", command->name, e.what());
     return limbnav::kExitUsage;
   } catch (const std::bad_alloc&) {
-    std::fprintf(stderr,
-                 "limbnav %s: internal error: out of memory\n",
-                 command->name);
+    std::fprintf(
+        stderr, "limbnav %s: internal error: out of memory\n", command->name);
     return limbnav::kExitInternal;
   } catch (const std::exception& e) {
     std::fprintf(

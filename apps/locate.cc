@@ -19,10 +19,9 @@ DEFINE_string(points,
               "",
               "Limb points CSV: header u_px,v_px[,sigma_px], distorted pixels "
               "(example: datasets/examples/limb_points_example.csv).");
-DEFINE_string(
-    camera,
-    "",
-    "Camera file of the points (calibration/cameras/*.yaml).");
+DEFINE_string(camera,
+              "",
+              "Camera file of the points (calibration/cameras/*.yaml).");
 DEFINE_string(body,
               "moon",
               "moon (sphere of 1737.4 km), a radius in km, or semi-axes a,b,c "

@@ -23,7 +23,8 @@ for n in "${REPLICAS[@]}"; do
   dir="$ROOT/r$n"
   if [[ -f "$dir/.complete" ]]; then echo "make_datasets: $dir complete"; continue; fi
   start=$SECONDS
-  "$LIMBNAV" simulate --quiet --replica "$n" --str "${EXTRA[@]}" --out "$dir"
+  # Not marked complete: what is there is an unfinished earlier run.
+  "$LIMBNAV" simulate --quiet --overwrite --replica "$n" --str "${EXTRA[@]}" --out "$dir"
   for set in nominal overexposed; do
     for config in default paper; do
       "$LIMBNAV" process --quiet --dataset "$dir" --images "$set" --config "$config" > /dev/null

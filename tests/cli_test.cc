@@ -3,7 +3,6 @@
 // left in --out.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
-
 #include <unistd.h>
 
 #include <algorithm>
@@ -492,7 +491,8 @@ TEST(CliStrict, EachCommandRefusesTheFlagsOfOthers) {
     all.insert(flags.begin(), flags.end());
   }
   // What the help shows is what the command reads (a sample of each kind).
-  EXPECT_TRUE(own["simulate"].count("scenario") && own["simulate"].count("out"));
+  EXPECT_TRUE(own["simulate"].count("scenario") &&
+              own["simulate"].count("out"));
   EXPECT_FALSE(own["simulate"].count("bias_sigma_km"));
   EXPECT_TRUE(own["filter"].count("bias_sigma_km"));
   EXPECT_TRUE(own["process"].count("calibration"));
@@ -524,8 +524,11 @@ TEST(CliStrict, EachCommandRefusesTheFlagsOfOthers) {
   EXPECT_EQ(RunLimbnav("locate -runs=3").exit_code, 2);
   EXPECT_EQ(RunLimbnav("filter --noevaluate").exit_code, 2);
   // Flags that exist nowhere, and gflags' and glog's own.
-  for (const char* flag : {"--no_such_flag=1", "--flagfile=/dev/null",
-                           "--v=2", "--logtostderr", "--fromenv=out"}) {
+  for (const char* flag : {"--no_such_flag=1",
+                           "--flagfile=/dev/null",
+                           "--v=2",
+                           "--logtostderr",
+                           "--fromenv=out"}) {
     const CommandResult r = RunLimbnav(std::string("simulate ") + flag);
     EXPECT_EQ(r.exit_code, 2) << flag << ": " << r.out;
     EXPECT_EQ(r.out.rfind("limbnav simulate: unknown flag --", 0), 0u)
@@ -569,7 +572,8 @@ TEST(CliStrict, BadFlagValuesGiveOnePrefixedLineAndExit2) {
 TEST(CliStrict, HelpListsExitCodesAndExistingDocuments) {
   const CommandResult help = RunLimbnav("help");
   EXPECT_EQ(help.out.find("DESIGN.md"), std::string::npos) << help.out;
-  for (const char* code : {"\n  0 ", "\n  1 ", "\n  2 ", "\n  3 ", "\n  130 "}) {
+  for (const char* code :
+       {"\n  0 ", "\n  1 ", "\n  2 ", "\n  3 ", "\n  130 "}) {
     EXPECT_NE(help.out.find(code), std::string::npos) << code;
   }
   const std::regex doc("docs/[a-z_-]+\\.md");
@@ -594,15 +598,17 @@ TEST(CliStrict, HelpListsExitCodesAndExistingDocuments) {
 TEST(CliStrict, ProcessAcceptsEverySolverTheHelpAdvertises) {
   const std::string help = RunLimbnav("help process").out;
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(
-      help, m, std::regex("solver: ([a-z_]+), ([a-z_]+) or ([a-z_]+) "
-                          "\\(also written ([a-z_]+)\\)")))
+  ASSERT_TRUE(
+      std::regex_search(help,
+                        m,
+                        std::regex("solver: ([a-z_]+), ([a-z_]+) or ([a-z_]+) "
+                                   "\\(also written ([a-z_]+)\\)")))
       << help;
   const auto dir = TempDir() / "no_dataset";
   for (int i = 1; i <= 4; ++i) {
-    const CommandResult r = RunLimbnav("process --quiet --solver " +
-                                       m[i].str() + " --dataset " +
-                                       dir.string());
+    const CommandResult r =
+        RunLimbnav("process --quiet --solver " + m[i].str() + " --dataset " +
+                   dir.string());
     EXPECT_EQ(r.exit_code, 2) << m[i] << ": " << r.out;
     EXPECT_EQ(r.out.find("solver"), std::string::npos) << m[i] << ": " << r.out;
     EXPECT_NE(r.out.find(dir.string()), std::string::npos) << r.out;
@@ -621,8 +627,8 @@ TEST(CliStrict, ExistingOutputIsReplacedOnlyWithOverwrite) {
   const auto out = TempDir() / "existing";
   std::filesystem::create_directories(out / "results");
   WriteFileAtomic(out / "results" / "mine.txt", "user's result");
-  for (const std::string& command :
-       {std::string("simulate --norender --quiet"), std::string("run --quiet")}) {
+  for (const std::string& command : {std::string("simulate --norender --quiet"),
+                                     std::string("run --quiet")}) {
     const CommandResult r = RunLimbnav(command + " --out " + out.string());
     EXPECT_EQ(r.exit_code, 2) << command << ": " << r.out;
     EXPECT_NE(r.out.find(out.string() + ": exists"), std::string::npos)
@@ -656,7 +662,8 @@ TEST(CliStrict, StaleStagingDirectoriesAreRemovedAndReported) {
   ::waitpid(dead, nullptr, 0);
   const auto out = TempDir() / "staged";
   const auto stale = TempDir() / ("staged.tmp-" + std::to_string(dead) + "-0");
-  const auto moved = TempDir() / ("staged.old.tmp-" + std::to_string(dead) + "-1");
+  const auto moved =
+      TempDir() / ("staged.old.tmp-" + std::to_string(dead) + "-1");
   const auto live =
       TempDir() / ("staged.tmp-" + std::to_string(::getpid()) + "-0");
   for (const auto& d : {stale, moved, live}) {
@@ -669,8 +676,7 @@ TEST(CliStrict, StaleStagingDirectoriesAreRemovedAndReported) {
       RunLimbnav("simulate --norender --quiet --out " + out.string());
   EXPECT_NE(r.out.find("removed " + stale.string()), std::string::npos)
       << r.out;
-  EXPECT_NE(r.out.find("restored " + out.string()), std::string::npos)
-      << r.out;
+  EXPECT_NE(r.out.find("restored " + out.string()), std::string::npos) << r.out;
   EXPECT_FALSE(std::filesystem::exists(stale));
   EXPECT_FALSE(std::filesystem::exists(moved));
   EXPECT_TRUE(std::filesystem::exists(out / "images" / "0000.png"));
@@ -692,10 +698,11 @@ TEST(CliStrict, ProcessWithoutImagesIsRefused) {
   std::filesystem::copy_file(recorded + "/frames.csv", dir / "frames.csv");
   std::filesystem::copy_file(recorded + "/calibration.yaml",
                              dir / "calibration.yaml");
-  for (const std::string& frames : {std::string(""), std::string(" --frames 0,1")}) {
-    const CommandResult r = RunLimbnav("process --quiet --dataset " +
-                                       dir.string() + " --images nominal" +
-                                       frames);
+  for (const std::string& frames :
+       {std::string(""), std::string(" --frames 0,1")}) {
+    const CommandResult r =
+        RunLimbnav("process --quiet --dataset " + dir.string() +
+                   " --images nominal" + frames);
     EXPECT_EQ(r.exit_code, 2) << frames << ": " << r.out;
     EXPECT_NE(r.out.find((dir / "images" / "nominal").string() +
                          ": no input for any of the"),
@@ -713,9 +720,9 @@ TEST(CliStrict, EvaluateWithoutTruthSaysSoAndSucceeds) {
   const std::string example =
       std::string(LIMBNAV_SOURCE_DIR) + "/datasets/examples/recorded";
   const auto out = TempDir() / "evaluate";
-  const CommandResult r = RunLimbnav(
-      "process --quiet --evaluate --dataset " + example +
-      " --images cam_a --pipeline nominal --out " + out.string());
+  const CommandResult r =
+      RunLimbnav("process --quiet --evaluate --dataset " + example +
+                 " --images cam_a --pipeline nominal --out " + out.string());
   EXPECT_EQ(r.exit_code, 0) << r.out;
   EXPECT_NE(r.out.find("--evaluate: nothing to evaluate"), std::string::npos)
       << r.out;
@@ -726,18 +733,20 @@ TEST(CliStrict, EvaluateWithoutTruthSaysSoAndSucceeds) {
 
 // design-arc prints each stage's progress (it printed nothing for minutes).
 TEST(CliStrict, DesignArcReportsProgress) {
-  const CommandResult r =
-      RunLimbnav("design-arc --days 1 --epoch_step_hours 6 --phase_step 0.05 "
-                 "--candidates 1");
+  const CommandResult r = RunLimbnav(
+      "design-arc --days 1 --epoch_step_hours 6 --phase_step 0.05 "
+      "--candidates 1");
   EXPECT_EQ(r.exit_code, 0) << r.out;
-  for (const char* stage : {"design-arc (1/4)", "design-arc (2/4)",
-                            "design-arc (3/4)", "design-arc (4/4)"}) {
+  for (const char* stage : {"design-arc (1/4)",
+                            "design-arc (2/4)",
+                            "design-arc (3/4)",
+                            "design-arc (4/4)"}) {
     EXPECT_NE(r.out.find(stage), std::string::npos) << stage << ": " << r.out;
   }
   EXPECT_NE(r.out.find("best:"), std::string::npos) << r.out;
-  const CommandResult quiet =
-      RunLimbnav("design-arc --quiet --days 1 --epoch_step_hours 6 "
-                 "--phase_step 0.05 --candidates 1");
+  const CommandResult quiet = RunLimbnav(
+      "design-arc --quiet --days 1 --epoch_step_hours 6 "
+      "--phase_step 0.05 --candidates 1");
   EXPECT_EQ(quiet.out.find("progress"), std::string::npos) << quiet.out;
 }
 

@@ -53,8 +53,8 @@ Child Spawn(const std::vector<std::string>& args, const std::string& name) {
   child.pid = ::fork();
   if (child.pid == 0) {
     ::dup2(fds[1], STDOUT_FILENO);
-    const int err = ::open(
-        child.stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int err =
+        ::open(child.stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     ::dup2(err, STDERR_FILENO);
     ::close(fds[0]);
     std::vector<char*> argv;
@@ -152,8 +152,11 @@ std::string RunLimbnav(const std::string& args, int* exit_code) {
 // were left behind as out/X.tmp-PID-0, hundreds of MB).
 TEST(Reliability, InterruptedSimulateLeavesNothing) {
   const fs::path out = TempDir() / "interrupted";
-  Child child = Spawn({"simulate", "--frames", "0,100,200,300,400,500,600,700,800",
-                       "--out", out.string()},
+  Child child = Spawn({"simulate",
+                       "--frames",
+                       "0,100,200,300,400,500,600,700,800",
+                       "--out",
+                       out.string()},
                       "sigint");
   const std::string staging_prefix =
       "interrupted.tmp-" + std::to_string(child.pid) + "-";
@@ -161,12 +164,14 @@ TEST(Reliability, InterruptedSimulateLeavesNothing) {
       [&] { return !Entries(TempDir(), staging_prefix).empty(); }, 300.0))
       << "no staging directory appeared";
   // Some images under way.
-  WaitFor([&] {
-    for (const fs::path& d : Entries(TempDir(), staging_prefix)) {
-      if (fs::exists(d / "images")) return true;
-    }
-    return false;
-  }, 60.0);
+  WaitFor(
+      [&] {
+        for (const fs::path& d : Entries(TempDir(), staging_prefix)) {
+          if (fs::exists(d / "images")) return true;
+        }
+        return false;
+      },
+      60.0);
   ASSERT_EQ(::kill(child.pid, SIGINT), 0);
   std::string stdout_text;
   const int status = Wait(&child, &stdout_text);
@@ -216,8 +221,8 @@ const fs::path& ProcessedDataset() {
     std::string out =
         RunLimbnav("simulate --quiet --frames 0,1 --out " + d.string(), &code);
     EXPECT_EQ(code, 0) << out;
-    out = RunLimbnav("process --quiet --dataset " + d.string() + " --images nominal",
-              &code);
+    out = RunLimbnav(
+        "process --quiet --dataset " + d.string() + " --images nominal", &code);
     EXPECT_EQ(code, 0) << out;
     return d;
   }();
@@ -225,8 +230,8 @@ const fs::path& ProcessedDataset() {
 }
 
 std::string WithoutWallTime(const std::string& json) {
-  return std::regex_replace(json, std::regex("\"wall_s\": [0-9.eE+-]+"),
-                            "\"wall_s\": -");
+  return std::regex_replace(
+      json, std::regex("\"wall_s\": [0-9.eE+-]+"), "\"wall_s\": -");
 }
 
 // A campaign killed with SIGKILL part-way and resumed gives the same
@@ -247,9 +252,17 @@ TEST(Reliability, CampaignKilledAndResumedMatchesUninterrupted) {
   const fs::path resumed = TempDir() / "mc_resumed";
   int killed_at = 0;
   {
-    Child child = Spawn({"montecarlo", "--quiet", "--dataset", dataset.string(),
-                         "--images", "nominal", "--runs",
-                         std::to_string(runs), "--threads", "2", "--out",
+    Child child = Spawn({"montecarlo",
+                         "--quiet",
+                         "--dataset",
+                         dataset.string(),
+                         "--images",
+                         "nominal",
+                         "--runs",
+                         std::to_string(runs),
+                         "--threads",
+                         "2",
+                         "--out",
                          resumed.string()},
                         "sigkill");
     ASSERT_TRUE(WaitFor(
@@ -289,14 +302,16 @@ TEST(Reliability, CampaignKilledAndResumedMatchesUninterrupted) {
 
 // `limbnav args` (stdout and stderr together in *out) with its exit code
 // and peak resident memory [MiB] (wait4's rusage of that child alone).
-int RunMeasured(const std::string& args, std::string* out, double* max_rss_mib) {
+int RunMeasured(const std::string& args,
+                std::string* out,
+                double* max_rss_mib) {
   const fs::path log = TempDir() / "measured.log";
   const pid_t pid = ::fork();
   if (pid == 0) {
-    const std::string command =
-        std::string("exec ") + LIMBNAV_BINARY + " " + args + " > " +
-        log.string() + " 2>&1";
-    ::execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    const std::string command = std::string("exec ") + LIMBNAV_BINARY + " " +
+                                args + " > " + log.string() + " 2>&1";
+    ::execl(
+        "/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
   int status = 0;
@@ -316,10 +331,9 @@ TEST(Reliability, HugePngIsRefusedFromItsHeader) {
   fs::copy_file(dataset / "frames.csv", copy / "frames.csv");
   fs::copy_file(dataset / "calibration.yaml", copy / "calibration.yaml");
   std::string png("\x89PNG\r\n\x1a\n", 8);
-  const unsigned char ihdr[] = {0,    0,    0,    13,   'I', 'H', 'D', 'R',
-                                0,    0,    0x4e, 0x20, 0,   0,   0x4e, 0x20,
-                                16,   0,    0,    0,    0,   0,   0,   0,
-                                0};
+  const unsigned char ihdr[] = {0, 0,    0,    13, 'I', 'H',  'D',  'R', 0,
+                                0, 0x4e, 0x20, 0,  0,   0x4e, 0x20, 16,  0,
+                                0, 0,    0,    0,  0,   0,    0};
   png.append(reinterpret_cast<const char*>(ihdr), sizeof(ihdr));
   WriteFileAtomic(copy / "images" / "nominal" / "0000.png", png);
   std::string out;

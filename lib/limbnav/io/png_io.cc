@@ -57,7 +57,8 @@ cv::Mat ReadPng16(const std::filesystem::path& path) {
     std::ifstream in(path, std::ios::binary);
     std::string header(24, '\0');
     in.read(header.data(), 24);
-    header.resize(static_cast<std::size_t>(std::max<std::streamsize>(0, in.gcount())));
+    header.resize(
+        static_cast<std::size_t>(std::max<std::streamsize>(0, in.gcount())));
     CheckPngHeaderSize(header, path);
   }
   const std::string bytes = ReadFileToString(path);

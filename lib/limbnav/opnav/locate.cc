@@ -2,9 +2,9 @@
 
 #include <cerrno>
 #include <charconv>
+#include <cmath>
 #include <cstring>
 #include <fstream>
-#include <cmath>
 #include <sstream>
 #include <string_view>
 
@@ -152,11 +152,11 @@ LimbPointsFile ReadLimbPointsCsv(const std::filesystem::path& path) {
   while (in) {
     in.read(chunk, sizeof(chunk));
     text.append(chunk, static_cast<std::size_t>(in.gcount()));
-    LIMBNAV_REQUIRE(
-        static_cast<long>(text.size()) <= kMaxLimbPointsFileBytes,
-        path.string() << ": larger than " << (kMaxLimbPointsFileBytes >> 20)
-                      << " MiB, the limit for a limb points file (a limb has "
-                         "thousands of points); refused");
+    LIMBNAV_REQUIRE(static_cast<long>(text.size()) <= kMaxLimbPointsFileBytes,
+                    path.string()
+                        << ": larger than " << (kMaxLimbPointsFileBytes >> 20)
+                        << " MiB, the limit for a limb points file (a limb has "
+                           "thousands of points); refused");
   }
   LIMBNAV_REQUIRE(!in.bad(), path.string() << ": read error");
   return ParseLimbPointsCsv(text, path.string());

@@ -46,9 +46,10 @@ HorizonSolver ParseSolver(const std::string& name) {
   if (name == "bcls" || name == "bias_compensated") {
     return HorizonSolver::kBiasCompensatedLeastSquares;
   }
-  ThrowError("process: solver must be tls, ols or bias_compensated (also "
-             "written bcls), got '" +
-             name + "'");
+  ThrowError(
+      "process: solver must be tls, ols or bias_compensated (also "
+      "written bcls), got '" +
+      name + "'");
 }
 
 struct DatasetContext {
@@ -298,7 +299,7 @@ ProcessSummary RunProcess(const ProcessOptions& options) {
 
   // Nothing to process is bad input, refused before anything is written.
   LIMBNAV_REQUIRE(std::any_of(frames.begin(), frames.end(), has_input),
-                  (mode == Mode::kImages      ? image_dir
+                  (mode == Mode::kImages     ? image_dir
                    : mode == Mode::kSegments ? recorded.path
                                              : options.limb_points)
                           .string()

@@ -82,8 +82,8 @@ std::vector<ArcCandidate> DesignArc(const Scenario& base,
   const int num_phases = static_cast<int>(1.0 / search.phase_step);
   std::vector<PhaseArc> arcs(num_phases);
   SetProgressStage("design-arc (1/4)");
-  Progress phase_progress(num_phases, "start phases (CR3BP arcs)",
-                          search.progress);
+  Progress phase_progress(
+      num_phases, "start phases (CR3BP arcs)", search.progress);
   ParallelFor(num_phases, 0, [&](int i) {
     PhaseArc& arc = arcs[i];
     arc.start_phase = i * search.phase_step;
@@ -114,8 +114,8 @@ std::vector<ArcCandidate> DesignArc(const Scenario& base,
       static_cast<int>(search.days * 24.0 / search.epoch_step_hours) + 1;
   std::vector<EpochGeometry> epochs(num_epochs);
   SetProgressStage("design-arc (2/4)");
-  Progress epoch_progress(num_epochs, "epochs (ephemeris geometry)",
-                          search.progress);
+  Progress epoch_progress(
+      num_epochs, "epochs (ephemeris geometry)", search.progress);
   ParallelFor(num_epochs, 0, [&](int j) {
     EpochGeometry& e = epochs[j];
     e.tdb_s = tdb_from + j * search.epoch_step_hours * 3600.0;

@@ -79,8 +79,8 @@ SimulatedFrames BuildFrames(const Scenario& scenario,
   frames.truth.resize(n);
   std::vector<double> t_s(n);
   for (int k = 0; k < n; ++k) t_s[k] = truth.samples[k].t_s;
-  const bool ideal = scenario.knowledge.world == "ideal" ||
-                     scenario.knowledge.exact_attitude;
+  const bool ideal =
+      scenario.knowledge.world == "ideal" || scenario.knowledge.exact_attitude;
   const std::vector<Eigen::Vector3d> attitude_errors =
       ideal ? std::vector<Eigen::Vector3d>(n, Eigen::Vector3d::Zero())
             : AttitudeKnowledgeErrors(scenario.knowledge.uncertainty.attitude,

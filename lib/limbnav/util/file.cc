@@ -215,8 +215,8 @@ StagingDirectory::StagingDirectory(const std::filesystem::path& final_dir)
   std::lock_guard<std::mutex> lock(Registry().mutex);
   std::error_code ec;
   std::filesystem::create_directories(path_, ec);
-  LIMBNAV_REQUIRE(
-      !ec, path_.string() << ": cannot create (" << ec.message() << ")");
+  LIMBNAV_REQUIRE(!ec,
+                  path_.string() << ": cannot create (" << ec.message() << ")");
   RegisterLocked(path_);
 }
 

@@ -67,7 +67,6 @@ class RemoveOnInterrupt {
   std::filesystem::path path_;
 };
 
-
 }  // namespace limbnav
 
 #endif  // LIMBNAV_UTIL_STAGING_H_
