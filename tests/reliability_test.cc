@@ -147,17 +147,20 @@ std::string RunLimbnav(const std::string& args, int* exit_code) {
   return out;
 }
 
-// Ctrl-C during simulate's rendering: exit 130, one line naming the
+// Ctrl-C during simulate's rendering (29 frames, so that it is still
+// rendering when the signal comes): exit 130, one line naming the
 // signal, and neither the dataset nor its staging directory is left (they
 // were left behind as out/X.tmp-PID-0, hundreds of MB).
 TEST(Reliability, InterruptedSimulateLeavesNothing) {
   const fs::path out = TempDir() / "interrupted";
-  Child child = Spawn({"simulate",
-                       "--frames",
-                       "0,100,200,300,400,500,600,700,800",
-                       "--out",
-                       out.string()},
-                      "sigint");
+  Child child =
+      Spawn({"simulate",
+             "--frames",
+             "0,30,60,90,120,150,180,210,240,270,300,330,360,390,420,450,480,"
+             "510,540,570,600,630,660,690,720,750,780,810,840",
+             "--out",
+             out.string()},
+            "sigint");
   const std::string staging_prefix =
       "interrupted.tmp-" + std::to_string(child.pid) + "-";
   ASSERT_TRUE(WaitFor(
