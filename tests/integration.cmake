@@ -71,3 +71,13 @@ limbnav_add_test(NAME fault_injection_chain_test
 limbnav_add_test(NAME fault_injection_batch_test
   SRCS fault_injection_batch_test.cc
   DEPS batch batch_synthetic)
+
+# Failure behaviour of the executable: interrupts, kill and resume, resource
+# limits (docs/reliability.md).
+limbnav_add_test(NAME reliability_test
+  SRCS reliability_test.cc
+  DEPS util)
+target_compile_definitions(reliability_test PRIVATE
+  LIMBNAV_BINARY="$<TARGET_FILE:limbnav>"
+  LIMBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(reliability_test limbnav)
