@@ -195,12 +195,22 @@ bool MoonRenderer::IntersectBody(const Eigen::Vector3d& o,
   const double t_end =
       inside ? b - std::sqrt(ri * ri - q2) : b + std::sqrt(rb * rb - q2);
   int lookups = 0;
-  return MarchDem(o, d, t0, t_end, inside, t_hit, &lookups);
+  return MarchDem(o, d, t0, t_end, inside, t_hit, &lookups, nullptr);
 }
 
-double MoonRenderer::Height(const Eigen::Vector3d& p) const {
-  if (roughness_) return p.norm() - SurfaceRadiusKm(p);
+double MoonRenderer::Height(const Eigen::Vector3d& p,
+                            RoughnessCache* cache) const {
+  if (roughness_) {
+    // SurfaceRadiusKm(p), with the cache.
+    return p.norm() -
+           (dem_->RadiusKmAt(p) + roughness_->HeightKm(p.normalized(), cache));
+  }
   return p.norm() - dem_->RadiusKmAt(p);
+}
+
+std::unique_ptr<RoughnessCache> MoonRenderer::NewCache() const {
+  if (!roughness_ || !options_.roughness_cache) return nullptr;
+  return std::make_unique<RoughnessCache>(*roughness_);
 }
 
 bool MoonRenderer::MarchDem(const Eigen::Vector3d& o,
@@ -209,14 +219,15 @@ bool MoonRenderer::MarchDem(const Eigen::Vector3d& o,
                             double t_end,
                             bool end_is_inside,
                             double* t_hit,
-                            int* lookups) const {
+                            int* lookups,
+                            RoughnessCache* cache) const {
   const double step_h_km = options_.march_step_posts * dem_->PostSpacingKm();
   const double t_closest = -o.dot(d);
   const double closest2 =
       std::max(o.squaredNorm() - t_closest * t_closest, 0.0);
   auto h_at = [&](double t) {
     ++*lookups;
-    return Height(o + t * d);
+    return Height(o + t * d, cache);
   };
   // Sub-post roughness: its bound, the horizontal step within it, and the
   // root tolerance (header comment).
@@ -313,7 +324,7 @@ bool MoonRenderer::MarchDem(const Eigen::Vector3d& o,
     if (roughness_) {
       in_band = h <= rough_km;
       if (in_band) {
-        h -= roughness_->HeightKm(p / r);
+        h -= roughness_->HeightKm(p / r, cache);
       } else {
         h -= rough_km;
       }
@@ -382,7 +393,8 @@ bool MoonRenderer::MarchDem(const Eigen::Vector3d& o,
 }
 
 MoonRenderer::Sample MoonRenderer::CastRay(const Frame& f,
-                                           const Eigen::Vector2d& xy) const {
+                                           const Eigen::Vector2d& xy,
+                                           RoughnessCache* cache) const {
   Sample sample;
   if (!std::isfinite(xy.x()) || !std::isfinite(xy.y())) {
     sample.r_ca_km = std::numeric_limits<double>::infinity();
@@ -409,7 +421,8 @@ MoonRenderer::Sample MoonRenderer::CastRay(const Frame& f,
     const double t_end =
         inside ? b - std::sqrt(ri2 - q2) : b + std::sqrt(rb2 - q2);
     double t_hit;
-    if (!MarchDem(f.o_body, db, t0, t_end, inside, &t_hit, &sample.lookups)) {
+    if (!MarchDem(
+            f.o_body, db, t0, t_end, inside, &t_hit, &sample.lookups, cache)) {
       return sample;
     }
     const Eigen::Vector3d p = f.o_body + t_hit * db;
@@ -422,7 +435,7 @@ MoonRenderer::Sample MoonRenderer::CastRay(const Frame& f,
       // less the tangential gradient of the roughness.
       const Eigen::Vector3d u = p.normalized();
       Eigen::Vector3d gradient;
-      roughness_->HeightKm(u, &gradient);
+      roughness_->HeightKm(u, &gradient, cache);
       gradient -= gradient.dot(u) * u;
       n = (n / n.dot(u) - gradient).normalized();
     }
@@ -442,8 +455,14 @@ MoonRenderer::Sample MoonRenderer::CastRay(const Frame& f,
           std::min(0.25 * dem_->PostSpacingKm(), 0.5 * s_end);
       double t_shadow;
       if (s_end > t_start && !dem_->RayCertainlyEscapes(q, s, &where) &&
-          MarchDem(
-              q, s, t_start, s_end, s_inside, &t_shadow, &sample.lookups)) {
+          MarchDem(q,
+                   s,
+                   t_start,
+                   s_end,
+                   s_inside,
+                   &t_shadow,
+                   &sample.lookups,
+                   cache)) {
         mu0 = 0.0;
       }
     }
@@ -568,10 +587,12 @@ MoonRenderSummary MoonRenderer::Render(const MoonScene& scene,
   std::vector<int64_t> corner_hits(nv + 1, 0);
   std::vector<int64_t> corner_lookups(nv + 1, 0);
   ParallelFor(nv + 1, options_.threads, [&](int j) {
+    const std::unique_ptr<RoughnessCache> cache = NewCache();
     for (int i = 0; i < cw; ++i) {
       Sample& c = corners[static_cast<size_t>(j) * cw + i];
       c = CastRay(f,
-                  corner_xy_[static_cast<size_t>(v0 + j) * stride + (u0 + i)]);
+                  corner_xy_[static_cast<size_t>(v0 + j) * stride + (u0 + i)],
+                  cache.get());
       corner_hits[j] += c.hit;
       corner_lookups[j] += c.lookups;
     }
@@ -598,6 +619,7 @@ MoonRenderSummary MoonRenderer::Render(const MoonScene& scene,
   std::vector<RowStats> stats(nv);
   ParallelFor(nv, options_.threads, [&](int j) {
     RowStats& row = stats[j];
+    const std::unique_ptr<RoughnessCache> cache = NewCache();
     double* out = electrons->ptr<double>(v0 + j);
     const size_t k00 = static_cast<size_t>(v0 + j) * stride + u0;
     for (int i = 0; i < nu; ++i) {
@@ -633,7 +655,8 @@ MoonRenderSummary MoonRenderer::Render(const MoonScene& scene,
         int grid_hits = 0;
         for (int b = 0; b < m; ++b) {
           for (int a = 0; a < m; ++a) {
-            const Sample s = CastRay(f, ray_at((a + 0.5) / m, (b + 0.5) / m));
+            const Sample s =
+                CastRay(f, ray_at((a + 0.5) / m, (b + 0.5) / m), cache.get());
             row.lookups += s.lookups;
             sum += s.radiance;
             grid_hits += s.hit;
@@ -646,7 +669,7 @@ MoonRenderSummary MoonRenderer::Render(const MoonScene& scene,
       double radiance;
       if (!in_band && hits == 4 && l_hi - l_lo <= spread_limit) {
         // Smooth interior: 5-point rule.
-        const Sample centre = CastRay(f, ray_at(0.5, 0.5));
+        const Sample centre = CastRay(f, ray_at(0.5, 0.5), cache.get());
         row.lookups += centre.lookups;
         ++row.samples;
         row.hits += centre.hit;
@@ -673,8 +696,8 @@ MoonRenderSummary MoonRenderer::Render(const MoonScene& scene,
           int hits2 = 0;
           for (int b = 0; b < 2; ++b) {
             for (int a = 0; a < 2; ++a) {
-              const Sample s =
-                  CastRay(f, ray_at(0.25 + 0.5 * a, 0.25 + 0.5 * b));
+              const Sample s = CastRay(
+                  f, ray_at(0.25 + 0.5 * a, 0.25 + 0.5 * b), cache.get());
               row.lookups += s.lookups;
               row.hits += s.hit;
               sum2 += s.radiance;
@@ -693,7 +716,7 @@ MoonRenderSummary MoonRenderer::Render(const MoonScene& scene,
         for (int b = 0; b < m; ++b) {
           for (int a = 0; a < m; ++a) {
             coarse[b * m + a] =
-                CastRay(f, ray_at((a + 0.5) / m, (b + 0.5) / m));
+                CastRay(f, ray_at((a + 0.5) / m, (b + 0.5) / m), cache.get());
             row.hits += coarse[b * m + a].hit;
             row.lookups += coarse[b * m + a].lookups;
           }
@@ -719,7 +742,9 @@ MoonRenderSummary MoonRenderer::Render(const MoonScene& scene,
             for (int fb = 0; fb < 2; ++fb) {
               for (int fa = 0; fa < 2; ++fa) {
                 const Sample s = CastRay(
-                    f, ray_at((2 * a + fa + 0.5) / n, (2 * b + fb + 0.5) / n));
+                    f,
+                    ray_at((2 * a + fa + 0.5) / n, (2 * b + fb + 0.5) / n),
+                    cache.get());
                 row.lookups += s.lookups;
                 sum += s.radiance;
                 row.hits += s.hit;

@@ -127,6 +127,9 @@ struct MoonRenderOptions {
   // DEM only: sub-post roughness added to the LDEM radius (render/
   // roughness.h), the world's alone. Off: bit-identical to no roughness.
   RoughnessOptions roughness;
+  // Keep one RoughnessCache of lattice gradients per image row (images are
+  // bit-identical either way; off gives the uncached cost, for benchmarks).
+  bool roughness_cache = true;
   void Check() const;
 };
 
@@ -192,15 +195,23 @@ class MoonRenderer {
     bool hit = false;
     int lookups = 0;  // DEM evaluations spent
   };
-  Sample CastRay(const Frame& frame, const Eigen::Vector2d& xy) const;
+  // cache: the caller's roughness cache (nullptr without roughness or
+  // without a cache; results do not depend on it).
+  Sample CastRay(const Frame& frame,
+                 const Eigen::Vector2d& xy,
+                 RoughnessCache* cache) const;
   bool MarchDem(const Eigen::Vector3d& o,
                 const Eigen::Vector3d& d,
                 double t_begin,
                 double t_end,
                 bool end_is_inside,
                 double* t_hit,
-                int* lookups) const;
-  double Height(const Eigen::Vector3d& p) const;
+                int* lookups,
+                RoughnessCache* cache) const;
+  double Height(const Eigen::Vector3d& p, RoughnessCache* cache) const;
+  // A roughness cache for one thread's sequence of rays (empty without
+  // roughness).
+  std::unique_ptr<RoughnessCache> NewCache() const;
 
   CameraModel camera_;
   Radiometry radiometry_;

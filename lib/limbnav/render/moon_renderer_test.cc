@@ -621,6 +621,32 @@ TEST(MoonRendererRoughness, OffIsBitIdenticalAndOnChangesTheLimb) {
   EXPECT_THROW(sphere.Check(), Error);
 }
 
+TEST(MoonRendererRoughness, RowCacheLeavesTheImageBitIdentical) {
+  // The per-row cache of lattice gradients against hashing every cell (the
+  // renderer before the cache), Hapke and shadows on, two random frames.
+  const CameraModel camera = DistortedCamera();
+  MoonRenderOptions options;
+  options.shape = MoonShapeModel::kLolaDem;
+  options.photometry.model = ReflectanceModel::kHapke;
+  options.roughness.enabled = true;
+  MoonRenderOptions uncached = options;
+  uncached.roughness_cache = false;
+  const MoonRenderer with(camera, Radiometry(), options, Dem());
+  const MoonRenderer without(camera, Radiometry(), uncached, Dem());
+  std::mt19937_64 rng(21);
+  for (int k = 0; k < 2; ++k) {
+    const MoonScene scene = RandomScene(camera, &rng);
+    cv::Mat a, b;
+    const MoonRenderSummary sa = with.Render(scene, &a);
+    const MoonRenderSummary sb = without.Render(scene, &b);
+    ASSERT_EQ(sa.status, MoonRenderStatus::kOk);
+    EXPECT_GT(sa.total_electrons, 0.0);
+    EXPECT_EQ(cv::norm(a, b, cv::NORM_INF), 0.0);
+    EXPECT_EQ(sa.dem_lookups, sb.dem_lookups);
+    EXPECT_EQ(sa.samples, sb.samples);
+  }
+}
+
 TEST(MoonRendererDem, TerrainRaisesTheLimbByKilometres) {
   // The DEM's silhouette is the envelope of the highest terrain along each
   // grazing line of sight (a chord of +-190 km through the shell), so its

@@ -36,25 +36,19 @@ constexpr double kGradients[12][3] = {{1, 1, 0},
                                       {0, 1, -1},
                                       {0, -1, -1}};
 
-inline int GradientIndex(int64_t i, int64_t j, int64_t k, uint64_t salt) {
-  uint64_t h = salt;
-  h = SplitMix64(h ^ static_cast<uint64_t>(i));
-  h = SplitMix64(h ^ static_cast<uint64_t>(j));
-  h = SplitMix64(h ^ static_cast<uint64_t>(k));
-  return static_cast<int>((h >> 32) % 12);
-}
-
-}  // namespace
-
-namespace internal {
-
-double GradientNoise(const Eigen::Vector3d& p,
-                     uint64_t salt,
-                     Eigen::Vector3d* gradient) {
+// Improved noise at p given the gradient indices of the 8 corners of its
+// cell: fetch(ix, iy, iz) returns them, corner c = (c & 1, c >> 1 & 1,
+// c >> 2 & 1) at index c. One body for the hashed and the cached field, so
+// both do the same arithmetic.
+template <typename Fetch>
+double NoiseWithGradients(const Eigen::Vector3d& p,
+                          Fetch&& fetch,
+                          Eigen::Vector3d* gradient) {
   const double fx = std::floor(p.x()), fy = std::floor(p.y()),
                fz = std::floor(p.z());
   const int64_t ix = static_cast<int64_t>(fx), iy = static_cast<int64_t>(fy),
                 iz = static_cast<int64_t>(fz);
+  const uint8_t* corner_gradient = fetch(ix, iy, iz);
   const double t[3] = {p.x() - fx, p.y() - fy, p.z() - fz};
   const double w1[3] = {Fade(t[0]), Fade(t[1]), Fade(t[2])};
   const double dw[3] = {
@@ -63,8 +57,7 @@ double GradientNoise(const Eigen::Vector3d& p,
   double gx = 0.0, gy = 0.0, gz = 0.0;
   for (int c = 0; c < 8; ++c) {
     const int bx = c & 1, by = (c >> 1) & 1, bz = (c >> 2) & 1;
-    const double* g =
-        kGradients[GradientIndex(ix + bx, iy + by, iz + bz, salt)];
+    const double* g = kGradients[corner_gradient[c]];
     const double dx = t[0] - bx, dy = t[1] - by, dz = t[2] - bz;
     const double dot = g[0] * dx + g[1] * dy + g[2] * dz;
     const double wx = bx ? w1[0] : 1.0 - w1[0];
@@ -83,6 +76,39 @@ double GradientNoise(const Eigen::Vector3d& p,
   }
   if (gradient) *gradient = Eigen::Vector3d(gx, gy, gz);
   return value;
+}
+
+// The 8 corner gradient indices of cell (ix, iy, iz), hashed.
+void HashCell(int64_t ix, int64_t iy, int64_t iz, uint64_t salt, uint8_t* out) {
+  for (int c = 0; c < 8; ++c) {
+    out[c] = static_cast<uint8_t>(internal::GradientIndex(
+        ix + (c & 1), iy + ((c >> 1) & 1), iz + ((c >> 2) & 1), salt));
+  }
+}
+
+}  // namespace
+
+namespace internal {
+
+int GradientIndex(int64_t i, int64_t j, int64_t k, uint64_t salt) {
+  uint64_t h = salt;
+  h = SplitMix64(h ^ static_cast<uint64_t>(i));
+  h = SplitMix64(h ^ static_cast<uint64_t>(j));
+  h = SplitMix64(h ^ static_cast<uint64_t>(k));
+  return static_cast<int>((h >> 32) % 12);
+}
+
+double GradientNoise(const Eigen::Vector3d& p,
+                     uint64_t salt,
+                     Eigen::Vector3d* gradient) {
+  uint8_t corners[8];
+  return NoiseWithGradients(
+      p,
+      [&](int64_t ix, int64_t iy, int64_t iz) {
+        HashCell(ix, iy, iz, salt, corners);
+        return static_cast<const uint8_t*>(corners);
+      },
+      gradient);
 }
 
 }  // namespace internal
@@ -163,26 +189,83 @@ SubPostRoughness::SubPostRoughness(const RoughnessOptions& options)
   }
 }
 
+RoughnessCache::RoughnessCache(const SubPostRoughness& field)
+    : entries_(static_cast<size_t>(field.octaves()) * kSlots) {}
+
+const uint8_t* RoughnessCache::Gradients(
+    int octave, int64_t i, int64_t j, int64_t k, uint64_t salt) {
+  // Slot from the low bits of the cell coordinates (neighbouring cells of a
+  // march land in different slots).
+  const uint64_t slot = ((static_cast<uint64_t>(i) * 0x9E3779B1u ^
+                          static_cast<uint64_t>(j) * 0x85EBCA77u ^
+                          static_cast<uint64_t>(k) * 0xC2B2AE3Du) >>
+                         5) &
+                        (kSlots - 1);
+  Entry& e = entries_[static_cast<size_t>(octave) * kSlots + slot];
+  if (e.valid && e.i == i && e.j == j && e.k == k) {
+    ++hits_;
+    return e.gradient;
+  }
+  ++misses_;
+  HashCell(i, j, k, salt, e.gradient);
+  e.i = i;
+  e.j = j;
+  e.k = k;
+  e.valid = true;
+  return e.gradient;
+}
+
 double SubPostRoughness::HeightKm(const Eigen::Vector3d& u) const {
+  return HeightKm(u, static_cast<RoughnessCache*>(nullptr));
+}
+
+double SubPostRoughness::HeightKm(const Eigen::Vector3d& u,
+                                  Eigen::Vector3d* gradient) const {
+  return HeightKm(u, gradient, nullptr);
+}
+
+double SubPostRoughness::HeightKm(const Eigen::Vector3d& u,
+                                  RoughnessCache* cache) const {
   const Eigen::Vector3d x = kReferenceRadiusKm * u;
   double h = 0.0;
-  for (const Octave& o : octaves_) {
-    const double n =
-        internal::GradientNoise(o.rotation * x + o.offset, o.salt, nullptr);
+  uint8_t corners[8];
+  for (size_t k = 0; k < octaves_.size(); ++k) {
+    const Octave& o = octaves_[k];
+    const double n = NoiseWithGradients(
+        o.rotation * x + o.offset,
+        [&](int64_t ix, int64_t iy, int64_t iz) -> const uint8_t* {
+          if (cache) {
+            return cache->Gradients(static_cast<int>(k), ix, iy, iz, o.salt);
+          }
+          HashCell(ix, iy, iz, o.salt, corners);
+          return corners;
+        },
+        nullptr);
     h += o.amplitude_km * std::clamp(n, -1.0, 1.0);
   }
   return h;
 }
 
 double SubPostRoughness::HeightKm(const Eigen::Vector3d& u,
-                                  Eigen::Vector3d* gradient) const {
+                                  Eigen::Vector3d* gradient,
+                                  RoughnessCache* cache) const {
   const Eigen::Vector3d x = kReferenceRadiusKm * u;
   double h = 0.0;
   Eigen::Vector3d grad = Eigen::Vector3d::Zero();
-  for (const Octave& o : octaves_) {
+  uint8_t corners[8];
+  for (size_t k = 0; k < octaves_.size(); ++k) {
+    const Octave& o = octaves_[k];
     Eigen::Vector3d g;
-    const double n =
-        internal::GradientNoise(o.rotation * x + o.offset, o.salt, &g);
+    const double n = NoiseWithGradients(
+        o.rotation * x + o.offset,
+        [&](int64_t ix, int64_t iy, int64_t iz) -> const uint8_t* {
+          if (cache) {
+            return cache->Gradients(static_cast<int>(k), ix, iy, iz, o.salt);
+          }
+          HashCell(ix, iy, iz, o.salt, corners);
+          return corners;
+        },
+        &g);
     if (n > -1.0 && n < 1.0)
       grad += o.amplitude_km * (o.rotation.transpose() * g);
     h += o.amplitude_km * std::clamp(n, -1.0, 1.0);

@@ -59,6 +59,38 @@ struct RoughnessOptions {
   void Check() const;
 };
 
+class SubPostRoughness;
+
+// Lattice gradients of recently visited noise cells, per octave: a ray
+// marching through the roughness band steps a quarter of the shortest
+// wavelength, so consecutive evaluations (and neighbouring rays of an image
+// row) mostly fall in cells already seen, and the three hashes per cell
+// corner are the larger part of an evaluation. A direct-mapped table of
+// kSlots cells per octave; a lookup compares the cell's integer coordinates,
+// so results are bit-identical to the uncached field. Not thread-safe: one
+// per thread (the renderer keeps one per image row).
+class RoughnessCache {
+ public:
+  explicit RoughnessCache(const SubPostRoughness& field);
+  int64_t hits() const { return hits_; }
+  int64_t misses() const { return misses_; }
+
+ private:
+  friend class SubPostRoughness;
+  static constexpr int kSlots = 256;
+  struct Entry {
+    int64_t i = 0, j = 0, k = 0;
+    bool valid = false;
+    uint8_t gradient[8] = {};  // indices into the 12 edge gradients
+  };
+  // The 8 gradient indices of cell (i, j, k) of the octave, from the table
+  // or hashed and stored.
+  const uint8_t* Gradients(
+      int octave, int64_t i, int64_t j, int64_t k, uint64_t salt);
+  std::vector<Entry> entries_;  // octave * kSlots + slot
+  int64_t hits_ = 0, misses_ = 0;
+};
+
 class SubPostRoughness {
  public:
   explicit SubPostRoughness(const RoughnessOptions& options);
@@ -68,6 +100,12 @@ class SubPostRoughness {
   // The same and its gradient with respect to x = R_ref u [km/km], 3-D (the
   // caller takes the tangential part for the surface slope).
   double HeightKm(const Eigen::Vector3d& u, Eigen::Vector3d* gradient) const;
+  // The same two with a cache of lattice gradients (nullptr: none); the
+  // values are bit-identical to the uncached ones.
+  double HeightKm(const Eigen::Vector3d& u, RoughnessCache* cache) const;
+  double HeightKm(const Eigen::Vector3d& u,
+                  Eigen::Vector3d* gradient,
+                  RoughnessCache* cache) const;
   // |HeightKm| <= BoundKm() everywhere, by construction [km].
   double BoundKm() const { return bound_km_; }
   // Standard deviation of the gradient noise over its ensemble [-].
@@ -93,6 +131,8 @@ namespace internal {
 double GradientNoise(const Eigen::Vector3d& p,
                      uint64_t salt,
                      Eigen::Vector3d* gradient);
+// Index (0..11) of the edge gradient at lattice point (i, j, k).
+int GradientIndex(int64_t i, int64_t j, int64_t k, uint64_t salt);
 }  // namespace internal
 
 }  // namespace limbnav

@@ -182,6 +182,33 @@ TEST(Roughness, GradientMatchesFiniteDifferences) {
   }
 }
 
+TEST(Roughness, CachedFieldIsBitIdentical) {
+  // The lattice-gradient cache against the hashed field, along march-like
+  // paths (steps of 0.1 km: mostly cache hits) and at random directions
+  // (mostly misses and slot collisions), value and gradient.
+  const SubPostRoughness field(RoughnessOptions{});
+  RoughnessCache cache(field);
+  Rng rng(11);
+  for (int path = 0; path < 50; ++path) {
+    const Eigen::Vector3d u = RandomDirection(&rng);
+    const Eigen::Vector3d t = RandomTangent(u, &rng);
+    for (int k = 0; k < 200; ++k) {
+      const Eigen::Vector3d p = Along(u, t, 0.1 * k);
+      Eigen::Vector3d g_hashed, g_cached;
+      EXPECT_EQ(field.HeightKm(p, &cache), field.HeightKm(p));
+      EXPECT_EQ(field.HeightKm(p, &g_cached, &cache),
+                field.HeightKm(p, &g_hashed));
+      EXPECT_EQ(g_cached, g_hashed);
+    }
+    const Eigen::Vector3d r = RandomDirection(&rng);
+    EXPECT_EQ(field.HeightKm(r, &cache), field.HeightKm(r));
+  }
+  // The paths reuse cells: most lookups are hits, and the random points
+  // missed.
+  EXPECT_GT(cache.hits(), 10 * cache.misses());
+  EXPECT_GE(cache.misses(), 50);
+}
+
 TEST(Roughness, OptionsChecked) {
   RoughnessOptions o;
   EXPECT_NO_THROW(o.Check());
