@@ -78,11 +78,20 @@ double NoiseWithGradients(const Eigen::Vector3d& p,
   return value;
 }
 
-// The 8 corner gradient indices of cell (ix, iy, iz), hashed.
+// The 8 corner gradient indices of cell (ix, iy, iz), hashed: the hash of
+// lattice point (i, j, k) chains SplitMix64 through i, then j, then k
+// (internal::GradientIndex), so the corners share their first two links:
+// 2 + 4 + 8 calls instead of 24, the same indices.
 void HashCell(int64_t ix, int64_t iy, int64_t iz, uint64_t salt, uint8_t* out) {
-  for (int c = 0; c < 8; ++c) {
-    out[c] = static_cast<uint8_t>(internal::GradientIndex(
-        ix + (c & 1), iy + ((c >> 1) & 1), iz + ((c >> 2) & 1), salt));
+  for (int bx = 0; bx < 2; ++bx) {
+    const uint64_t hx = SplitMix64(salt ^ static_cast<uint64_t>(ix + bx));
+    for (int by = 0; by < 2; ++by) {
+      const uint64_t hy = SplitMix64(hx ^ static_cast<uint64_t>(iy + by));
+      for (int bz = 0; bz < 2; ++bz) {
+        const uint64_t h = SplitMix64(hy ^ static_cast<uint64_t>(iz + bz));
+        out[bx | (by << 1) | (bz << 2)] = static_cast<uint8_t>((h >> 32) % 12);
+      }
+    }
   }
 }
 

@@ -182,6 +182,53 @@ TEST(Roughness, GradientMatchesFiniteDifferences) {
   }
 }
 
+// Improved noise as first written (one GradientIndex per corner, summed in
+// corner order), the reference for the shared-hash GradientNoise.
+double ReferenceNoise(const Eigen::Vector3d& p, uint64_t salt) {
+  static constexpr double kG[12][3] = {{1, 1, 0},
+                                       {-1, 1, 0},
+                                       {1, -1, 0},
+                                       {-1, -1, 0},
+                                       {1, 0, 1},
+                                       {-1, 0, 1},
+                                       {1, 0, -1},
+                                       {-1, 0, -1},
+                                       {0, 1, 1},
+                                       {0, -1, 1},
+                                       {0, 1, -1},
+                                       {0, -1, -1}};
+  auto fade = [](double t) { return t * t * t * (t * (t * 6 - 15) + 10); };
+  const double fx = std::floor(p.x()), fy = std::floor(p.y()),
+               fz = std::floor(p.z());
+  const double t[3] = {p.x() - fx, p.y() - fy, p.z() - fz};
+  const double w1[3] = {fade(t[0]), fade(t[1]), fade(t[2])};
+  double value = 0.0;
+  for (int c = 0; c < 8; ++c) {
+    const int bx = c & 1, by = (c >> 1) & 1, bz = (c >> 2) & 1;
+    const double* g = kG[internal::GradientIndex(static_cast<int64_t>(fx) + bx,
+                                                 static_cast<int64_t>(fy) + by,
+                                                 static_cast<int64_t>(fz) + bz,
+                                                 salt)];
+    const double dot =
+        g[0] * (t[0] - bx) + g[1] * (t[1] - by) + g[2] * (t[2] - bz);
+    const double weight = (bx ? w1[0] : 1.0 - w1[0]) *
+                          (by ? w1[1] : 1.0 - w1[1]) *
+                          (bz ? w1[2] : 1.0 - w1[2]);
+    value += weight * dot;
+  }
+  return value;
+}
+
+TEST(Roughness, SharedCornerHashesGiveTheSameNoise) {
+  Rng rng(13);
+  for (int k = 0; k < 20000; ++k) {
+    const Eigen::Vector3d p = 2000.0 * StandardNormal3(&rng);
+    const uint64_t salt = rng();
+    EXPECT_EQ(internal::GradientNoise(p, salt, nullptr),
+              ReferenceNoise(p, salt));
+  }
+}
+
 TEST(Roughness, CachedFieldIsBitIdentical) {
   // The lattice-gradient cache against the hashed field, along march-like
   // paths (steps of 0.1 km: mostly cache hits) and at random directions
