@@ -5,8 +5,10 @@
 //
 // BM_RenderFrameBothDatasets/FRAME/WORLD: 0 the default (realistic) world,
 // 1 its ideal world (IdealWorldImaging: the chain's own models), 2 the
-// default world without the renderer's per-row roughness cache (the ray
-// cast as it was before issue 15; the images are bit-identical).
+// default world without the renderer's per-row roughness cache (every
+// noise cell hashed again, with the shared corner hashes of issue 15; the
+// images are bit-identical). The code before issue 15 is the frozen main
+// binary: compare with callgrind (docs/performance.md).
 // BM_MoonRayCast/FRAME/CACHE: MoonRenderer::Render alone, realistic world,
 // CACHE 1 with and 0 without the row cache.
 //
