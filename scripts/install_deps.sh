@@ -21,6 +21,7 @@ PACKAGES=(
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
   liberfa-dev libyaml-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  clang libclang-rt-14-dev
   python3-numpy python3-matplotlib
 )
 if [[ "${LIMBNAV_WITH_MPI:-0}" == "1" ]]; then
