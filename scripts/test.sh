@@ -23,10 +23,11 @@ if [[ "${LIMBNAV_SANITIZE:-1}" == "0" ]]; then exit 0; fi
 
 SAN_DIR=${LIMBNAV_SANITIZE_BUILD_DIR:-build-fuzz}
 # The fuzzing build: clang, ASan + UBSan (UB aborts), libFuzzer coverage.
-# Warnings are errors in the gcc build above; clang's differ.
+# Warnings are errors in the gcc build above, the gate for warnings; here
+# they are reported but not fatal (clang warns on other things than gcc).
 LIMBNAV_BUILD_DIR=$SAN_DIR LIMBNAV_WITH_MPI=0 bash scripts/build.sh \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
-  -DLIMBNAV_FUZZ=ON -DLIMBNAV_BUILD_BENCH=OFF
+  -DLIMBNAV_FUZZ=ON -DLIMBNAV_BUILD_BENCH=OFF -DLIMBNAV_WERROR=OFF
 t4=$SECONDS
 (cd "$SAN_DIR" && ctest --output-on-failure -j "$(nproc)" "$@")
 t5=$SECONDS
