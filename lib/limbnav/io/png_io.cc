@@ -21,6 +21,8 @@ void WritePng16(const std::filesystem::path& path,
 
 cv::Mat ReadPng16(const std::filesystem::path& path) {
   const std::string bytes = ReadFileToString(path);
+  // cv::imdecode throws its own assertion on an empty buffer (fuzz/ found it).
+  LIMBNAV_REQUIRE(!bytes.empty(), path.string() << ": empty file, not an image");
   const std::vector<uchar> buffer(bytes.begin(), bytes.end());
   cv::Mat image = cv::imdecode(buffer, cv::IMREAD_UNCHANGED);
   LIMBNAV_REQUIRE(!image.empty(), path.string() << ": not a readable image");

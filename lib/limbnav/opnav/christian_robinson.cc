@@ -296,6 +296,14 @@ HorizonEstimate EstimateChristianRobinson(
     out.cov_moon_in_cam_km2 = 0.5 * (p_r + p_r.transpose());
     out.has_covariance = true;
   }
+  // A geometry so weak that the position or its covariance overflows (for
+  // example three rays, two of them nearly equal, with n^T n just above 1:
+  // fuzz/ found it) is no estimate.
+  if (!out.moon_in_cam_km.allFinite() ||
+      (with_covariance && !out.cov_moon_in_cam_km2.allFinite())) {
+    out.status = HorizonStatus::kDegenerateGeometry;
+    return out;
+  }
   out.status = HorizonStatus::kOk;
   return out;
 }
