@@ -3,7 +3,7 @@
 # one core. Needs the libFuzzer build (docs/fuzzing.md):
 #   LIMBNAV_BUILD_DIR=build-fuzz LIMBNAV_WITH_MPI=0 bash scripts/build.sh \
 #     -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DLIMBNAV_FUZZ=ON \
-#     -DLIMBNAV_BUILD_BENCH=OFF
+#     -DLIMBNAV_BUILD_BENCH=OFF -DLIMBNAV_WERROR=OFF
 #   bash fuzz/run.sh TARGET SECONDS [LIBFUZZER_ARGS...]   e.g. segments 600
 #   bash fuzz/run.sh all SECONDS                          every target
 # The working corpus is out/fuzz/TARGET/corpus (new inputs go there, never
