@@ -130,16 +130,35 @@ simulate_replicas() {  # N...: ROOT/rN, `limbnav simulate --replica N`, its
   done
 }
 
-# Filter settings compared on the tuning replicas (name and flags). The
-# consider sigmas: the spread of the limb calibration across the tuning
-# replicas' 12 h bins (ROOT/logs/limbcal-*.txt), and the focal-length
-# uncertainty of the pre-flight file (1 px of 2903 px: 0.03 px of a 90 px
-# limb), added in quadrature.
-TUNING_SETTINGS=(
-  "current|"
-  "tau6h|--bias_tau_h 6"
-  "tau24h|--bias_tau_h 24"
-)
+budget() {  # the consider sigmas of the tuning, from the tuning replicas only:
+  # CR: the limb calibration's spread (its log) and the pre-flight focal
+  #     length's 1 sigma (1 px of 2903 px) as a radius error of a 90 px limb,
+  #     in quadrature;
+  # CS: the Sun offset's spread;
+  # OR: the RMS over the tuning replicas of the over-exposed chain's radius
+  #     error with their pre-flight files (rN/results/overexposed-default/
+  #     evaluation.csv), which the limb calibration cannot remove (it is each
+  #     dataset's own sensor-model error).
+  local logs=() evals=()
+  for n in "${TUNE[@]}"; do
+    logs+=("$LOGS/limbcal-r$n.txt"); evals+=("$ROOT/r$n/results/overexposed-default/evaluation.csv")
+  done
+  /usr/bin/python3 - "${#logs[@]}" "${logs[@]}" "${evals[@]}" <<'PY'
+import csv, math, re, sys
+k = int(sys.argv[1]); logs, evals = sys.argv[2:2 + k], sys.argv[2 + k:]
+text = open(logs[0]).read()  # every replica's file pools the same tuning datasets
+spread, sun_spread = map(float, re.search(r"12 h means ([0-9.]+), ([0-9.]+) px", text).groups())
+focal = 90.0 * 1.0 / 2903.0
+errors = []
+for path in evals:
+    for r in csv.DictReader(open(path)):
+        v = r["estimate_radius_error_px"]
+        if r["status"] == "ok" and v not in ("", "nan"):
+            errors.append(float(v))
+rms = math.sqrt(sum(e * e for e in errors) / len(errors))
+print(f"{math.hypot(spread, focal):.3f} {sun_spread:.3f} {rms:.2f}")
+PY
+}
 
 for step in "$@"; do
   case "$step" in
@@ -157,13 +176,35 @@ for step in "$@"; do
     limbcal)
       for n in "${TUNE[@]}"; do with_limbcal "$n"; process "r$n-cal" nominal; done
       ;;
-    tune)
-      for s in "${TUNING_SETTINGS[@]}"; do
-        name=${s%%|*}; read -r -a flags <<< "${s#*|}"
-        campaign "$ROOT/tune-nominal-$name" nominal "$TUNE_SEED" "$TUNE_RUNS" \
-          "$(datasets_list -cal "${TUNE[@]}")" "${flags[@]}"
-        campaign "$ROOT/tune-overexposed-$name" overexposed "$TUNE_SEED" "$TUNE_RUNS" \
-          "$(datasets_list "" "${TUNE[@]}")" "${flags[@]}"
+    tune)  # the settings compared; the choice rule is in docs/filter.md
+      read -r CR CS OR <<< "$(budget)"
+      echo "statistics_results: budget: consider radius $CR px, Sun offset $CS px; over-exposed radius $OR px" \
+        | tee "$ROOT/tuning-budget.txt"
+      C=(--consider_radius_bias_px "$CR" --consider_sun_offset_px "$CS")
+      E=(--estimate_radius_bias on)
+      O=(--consider_radius_bias_px "$OR" --consider_sun_offset_px 0)
+      tune_nominal=(
+        "configuration|"
+        "budget|${C[*]}"
+        "budget-tau6h|${C[*]} --bias_tau_h 6"
+        "budget-tau24h|${C[*]} --bias_tau_h 24"
+        "estimate|${E[*]} ${C[*]}"
+        "estimate-tau24h|${E[*]} ${C[*]} --bias_tau_h 24"
+      )
+      tune_overexposed=(
+        "configuration|"
+        "estimate|${E[*]} ${O[*]}"
+        "estimate-tau6h|${E[*]} ${O[*]} --bias_tau_h 6"
+        "estimate-tau24h|${E[*]} ${O[*]} --bias_tau_h 24"
+      )
+      for set in nominal overexposed; do
+        suffix=""; [[ $set == nominal ]] && suffix=-cal
+        declare -n settings="tune_$set"
+        for s in "${settings[@]}"; do
+          name=${s%%|*}; read -r -a flags <<< "${s#*|}"
+          campaign "$ROOT/tune-$set-$name" "$set" "$TUNE_SEED" "$TUNE_RUNS" \
+            "$(datasets_list "$suffix" "${TUNE[@]}")" "${flags[@]}"
+        done
       done
       ;;
     eval_data)
