@@ -1,6 +1,6 @@
 // Fault injection into the batch estimator and calibration (issue 14 item
 // 4, with issue 12's robust loss; the table of cases is
-// docs/fault_injection.md).
+// docs/reliability.md, "Fault injection").
 //
 // The arc: the batch's synthetic arc (batch/synthetic.h: DOP853 truth,
 // limb points projected with the true CameraModel, 0.1 px noise across the

@@ -1,5 +1,5 @@
 // Fault injection through the chain and the EKF (issue 14 item 4; the table
-// of cases, expected and observed behaviour is docs/fault_injection.md).
+// of cases, expected and observed behaviour is docs/reliability.md, "Fault injection").
 //
 // The arc: the filter's synthetic 3-day, 865-frame halo arc
 // (filter/synthetic.h), its measurements drawn from the 1 px covariance
@@ -581,7 +581,7 @@ std::vector<ChainCase> MakeChainCases() {
     // Predicted before running: flagged or within its covariance
     // (kEither). Observed: the chain fits the Earth's limb (range twice the
     // truth, d2 ~ 4,800), a defect of the chain that this test records;
-    // docs/fault_injection.md.
+    // docs/reliability.md, "Fault injection".
     cases.push_back(RunChainCase(
         "Earth on the limb", Expect::kKnownChainDefect, s, image));
   }

@@ -61,7 +61,7 @@ limbnav_add_test(NAME tuning_seeds_test
 target_compile_definitions(tuning_seeds_test PRIVATE
   LIMBNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-# Fault injection (issue 14 item 4, docs/fault_injection.md): image faults
+# Fault injection (issue 14 item 4, docs/reliability.md, "Fault injection"): image faults
 # through the limb chain into the EKF, knowledge faults into the EKF, and
 # outliers into the batch's calibration. Two programs: the filter's and
 # the batch's synthetic arcs are two types of one name.
