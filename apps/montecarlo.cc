@@ -72,7 +72,7 @@ DEFINE_string(datasets,
               "Campaign over independent datasets (e.g. the replicas of "
               "`limbnav simulate --replica N`), comma separated: --runs "
               "knowledge draws on each (its own campaign under "
-              "DIR/results/<set>-<config>/mc, resumable), then the combined "
+              "OUT/dataset-<name>, resumable), then the combined "
               "statistics with consistency regions sized to what is "
               "independent into --out (summary.json, report.md; "
               "docs/mc.md). Instead of --dataset.");
@@ -190,6 +190,12 @@ int MonteCarloMain() {
     for (const std::string& dataset : datasets) {
       ImageMonteCarloOptions one = options;
       one.input.dataset_dir = dataset;
+      // Each dataset's own campaign lives beside the combined one, so that
+      // campaigns with other filter settings over the same datasets do not
+      // meet in DIR/results/<set>-<config>/mc.
+      one.out_dir =
+          std::filesystem::path(FLAGS_out) /
+          ("dataset-" + std::filesystem::path(dataset).filename().string());
       one.Check();
       const PreparedImageCampaign prepared = PrepareImageCampaign(one);
       if (epochs.empty()) {

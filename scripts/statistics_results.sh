@@ -15,7 +15,7 @@
 #               (montecarlo --datasets, TUNING_SETTINGS below); table in
 #               ROOT/tuning.md
 #   eval_data   simulate the evaluation replicas
-#   evaluate    once, with the frozen tuning (FilterOptionsForConfig):
+#   evaluate    once, with the frozen tuning (the tuning file's frozen flags):
 #               montecarlo --datasets over the evaluation replicas, nominal
 #               (rN-cal: the limb calibration) and over-exposed (rN: the
 #               pre-flight file); ROOT/eval-<set>/summary.json and report.md
@@ -51,6 +51,24 @@ for line in open(path):
         print(" ".join(re.findall(r"[0-9]+", v)))
         sys.exit(0)
 sys.exit(f"statistics_results: {path}: no {section}.{key}")
+PY
+}
+frozen() {  # SET: the frozen montecarlo flags of the tuning file
+  /usr/bin/python3 - "$TUNING_FILE" "$1" <<'PY'
+import re, sys
+path, key = sys.argv[1:3]
+section = None
+for line in open(path):
+    if line.strip().startswith("#") or not line.strip():
+        continue
+    if not line.startswith(" "):
+        section = line.split(":")[0]
+        continue
+    m = re.match(r'\s+(\w+):\s*"(.*)"', line)
+    if section == "frozen" and m and m.group(1) == key:
+        print(m.group(2))
+        sys.exit(0)
+sys.exit(f"statistics_results: {path}: no frozen.{key}")
 PY
 }
 read -r -a TUNE <<< "$(field tuning campaign_replicas)"
@@ -171,6 +189,11 @@ for step in "$@"; do
         fi
         borrow_images "r$n-exact" "r$n"
         for set in nominal overexposed; do process "r$n-exact" "$set" --evaluate; done
+        # The over-exposed radius error with the pre-flight file, for budget.
+        if [[ ! -f "$ROOT/r$n/results/overexposed-default/evaluation.csv" ]]; then
+          rm -rf "$ROOT/r$n/results/overexposed-default"
+          process "r$n" overexposed --evaluate
+        fi
       done
       ;;
     limbcal)
@@ -178,6 +201,7 @@ for step in "$@"; do
       ;;
     tune)  # the settings compared; the choice rule is in docs/filter.md
       read -r CR CS OR <<< "$(budget)"
+      [[ -n "$OR" ]] || { echo "statistics_results: no budget (run tune_data and limbcal first)" >&2; exit 1; }
       echo "statistics_results: budget: consider radius $CR px, Sun offset $CS px; over-exposed radius $OR px" \
         | tee "$ROOT/tuning-budget.txt"
       C=(--consider_radius_bias_px "$CR" --consider_sun_offset_px "$CS")
@@ -212,9 +236,17 @@ for step in "$@"; do
       ;;
     evaluate)
       for n in "${EVAL[@]}"; do with_limbcal "$n"; process "r$n-cal" nominal; done
+      read -r -a fn <<< "$(frozen nominal)"
+      read -r -a fo <<< "$(frozen overexposed)"
       campaign "$ROOT/eval-nominal" nominal "$EVAL_SEED" "$EVAL_RUNS" \
-        "$(datasets_list -cal "${EVAL[@]}")"
+        "$(datasets_list -cal "${EVAL[@]}")" "${fn[@]}"
       campaign "$ROOT/eval-overexposed" overexposed "$EVAL_SEED" "$EVAL_RUNS" \
+        "$(datasets_list "" "${EVAL[@]}")" "${fo[@]}"
+      # The same evaluation with the configuration's filter (tuned on
+      # replica 0's truth before issue 13), for comparison.
+      campaign "$ROOT/eval-nominal-configuration" nominal "$EVAL_SEED" "$EVAL_RUNS" \
+        "$(datasets_list -cal "${EVAL[@]}")"
+      campaign "$ROOT/eval-overexposed-configuration" overexposed "$EVAL_SEED" "$EVAL_RUNS" \
         "$(datasets_list "" "${EVAL[@]}")"
       ;;
     *) echo "statistics_results: unknown step '$step'" >&2; exit 2 ;;

@@ -23,3 +23,14 @@ evaluation:
   replicas: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]
   draws_per_dataset: 50
   campaign_seed: 1
+# The filter settings frozen by the tuning (docs/filter.md "Tuning without
+# the evaluation's truth": 20 draws on each tuning replica, the rule fixed
+# before; /work/data/ind/tune-*/summary.json of scripts/statistics_results.sh
+# step tune). The evaluation passes them to montecarlo on top of the default
+# configuration. nominal: the consider sigmas of the budget with b's time
+# constant 24 h, the only setting with the ANEES and the NIS inside and the
+# smallest boresight RMS; overexposed: no setting was consistent; the radius
+# bias estimated with the budget's prior, b at 0.6 h, closest to consistent.
+frozen:
+  nominal: "--bias_tau_h 24 --consider_radius_bias_px 0.040 --consider_sun_offset_px 0.019"
+  overexposed: "--estimate_radius_bias on --consider_radius_bias_px 2.77 --consider_sun_offset_px 0"
