@@ -64,28 +64,9 @@ campaign() {  # NAME SET RUNS
     --out "$ROOT/$name/results/$set-default/mc$runs" > "$log"
 }
 
-# frames.csv without its knowledge columns (attitude, mounting, Sun), to check that a knowledge-only
-# variant describes the same frames as the dataset whose images it takes.
-truth_columns() {
-  /usr/bin/python3 - "$1" <<'EOF'
-import csv, sys
-rows = list(csv.reader(open(sys.argv[1])))
-knowledge = ("q_body_from_j2000_", "q_cam_from_body_", "sun_in_cam_")
-keep = [i for i, h in enumerate(rows[0]) if not h.startswith(knowledge)]
-for r in rows:
-    print(",".join(r[i] for i in keep))
-EOF
-}
-
+source scripts/borrow_images.sh
 borrow_images() {  # NAME [FROM]: images and STR outputs of FROM (realistic)
-  local name=$1 from=${2:-realistic}
-  if ! diff -q <(truth_columns "$ROOT/$from/frames.csv") \
-                <(truth_columns "$ROOT/$name/frames.csv") > /dev/null; then
-    echo "knowledge_results: $name: truth columns differ from $from; cannot share its images" >&2
-    exit 1
-  fi
-  [[ -e "$ROOT/$name/images" ]] || ln -s "$(realpath "$ROOT/$from/images")" "$ROOT/$name/images"
-  [[ -e "$ROOT/$name/str" ]] || ln -s "$(realpath "$ROOT/$from/str")" "$ROOT/$name/str"
+  borrow_images_into "$ROOT" "$1" "${2:-realistic}"
 }
 
 # Every 4th frame of the arc (0, 4, ..., 864): 217 frames.

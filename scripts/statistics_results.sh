@@ -78,26 +78,9 @@ TUNE_SEED=$(field tuning campaign_seed)
 EVAL_RUNS=$(field evaluation draws_per_dataset)
 EVAL_SEED=$(field evaluation campaign_seed)
 
-truth_columns() {  # frames.csv without the knowledge columns
-  /usr/bin/python3 - "$1" <<'PY'
-import csv, sys
-rows = list(csv.reader(open(sys.argv[1])))
-knowledge = ("q_body_from_j2000_", "q_cam_from_body_", "sun_in_cam_")
-keep = [i for i, h in enumerate(rows[0]) if not h.startswith(knowledge)]
-for r in rows:
-    print(",".join(r[i] for i in keep))
-PY
-}
-
+source scripts/borrow_images.sh
 borrow_images() {  # NAME FROM: the images and STR outputs of FROM
-  local name=$1 from=$2
-  if ! diff -q <(truth_columns "$ROOT/$from/frames.csv") \
-                <(truth_columns "$ROOT/$name/frames.csv") > /dev/null; then
-    echo "statistics_results: $name: truth columns differ from $from" >&2
-    exit 1
-  fi
-  [[ -e "$ROOT/$name/images" ]] || ln -s "$(realpath "$ROOT/$from/images")" "$ROOT/$name/images"
-  [[ -e "$ROOT/$name/str" ]] || ln -s "$(realpath "$ROOT/$from/str")" "$ROOT/$name/str"
+  borrow_images_into "$ROOT" "$1" "$2"
 }
 
 process() {  # NAME SET [--evaluate]: the default chain on FRAMES
