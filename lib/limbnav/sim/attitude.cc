@@ -47,8 +47,14 @@ FrameAttitude RandomMoonPointing(const Scenario& scenario,
                            << " px radius) does not fit in the detector");
   Rng rng(DeriveSeed(scenario.attitude.seed, frame_index, kAttitudeSalt));
   for (int draw = 1; draw <= kMaxDraws; ++draw) {
-    const Eigen::Vector2d uv(keep_px + Uniform01(&rng) * span_u,
-                             keep_px + Uniform01(&rng) * span_v);
+    // The two draws in an explicit order: as constructor arguments their
+    // order was the compiler's (GCC drew v first, clang u), so the
+    // datasets depended on the compiler. This is GCC's order, which made
+    // every dataset so far.
+    const double v_draw = Uniform01(&rng);
+    const double u_draw = Uniform01(&rng);
+    const Eigen::Vector2d uv(keep_px + u_draw * span_u,
+                             keep_px + v_draw * span_v);
     const double roll_rad = 2.0 * M_PI * Uniform01(&rng);
     const auto ray_in_cam = camera.PixelToRay(uv);
     if (!ray_in_cam) continue;
