@@ -3,7 +3,8 @@
 # everything with warnings as errors, run every CTest test; then build it
 # all again with clang under AddressSanitizer and UndefinedBehaviorSanitizer
 # with the libFuzzer targets (build-fuzz/, no benchmarks, no MPI:
-# docs/fuzzing.md), run every CTest test there too, and run each fuzz target
+# docs/fuzzing.md), run its CTest tests there too (all but the two that drive
+# the executable), and run each fuzz target
 # for LIMBNAV_FUZZ_SECONDS (default 6) s. .ci/run calls this script. Each
 # step's wall time is printed at the end.
 #   LIMBNAV_SANITIZE=0 skips the sanitizer build, its tests and the fuzzing.
@@ -29,7 +30,11 @@ LIMBNAV_BUILD_DIR=$SAN_DIR LIMBNAV_WITH_MPI=0 bash scripts/build.sh \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
   -DLIMBNAV_FUZZ=ON -DLIMBNAV_BUILD_BENCH=OFF -DLIMBNAV_WERROR=OFF
 t4=$SECONDS
-(cd "$SAN_DIR" && ctest --output-on-failure -j "$(nproc)" "$@")
+# Every test but the two that drive the limbnav executable hundreds of times
+# (cli_test, reliability_test: 254 s and 390 s under the sanitizers here,
+# docs/fuzzing.md), to keep CI within its 30 minutes; they run in the gcc
+# build above.
+(cd "$SAN_DIR" && ctest --output-on-failure -j "$(nproc)" -E '^(cli_test|reliability_test)$' "$@")
 t5=$SECONDS
 LIMBNAV_BUILD_DIR=$SAN_DIR bash fuzz/run.sh all "${LIMBNAV_FUZZ_SECONDS:-6}"
 t6=$SECONDS
