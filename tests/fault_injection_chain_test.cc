@@ -488,10 +488,6 @@ enum class Expect {
   kOkWithinGate,  // measured, error within the gate of its covariance
   kFlagged,       // not measured: a status other than ok
   kEither,        // one of the two (our prediction was not sure)
-  // A defect of the chain found by this test: it measures the fault as the
-  // Moon, outside the gate of its covariance; the filter's gate is then the
-  // only barrier (ImageFaultsThroughTheFilter checks that it holds).
-  kKnownChainDefect,
 };
 const char* ExpectName(Expect e) {
   switch (e) {
@@ -501,8 +497,6 @@ const char* ExpectName(Expect e) {
       return "flagged";
     case Expect::kEither:
       return "flagged or ok within gate";
-    case Expect::kKnownChainDefect:
-      return "known chain defect: wrong, gated by the filter";
   }
   return "?";
 }
@@ -579,11 +573,12 @@ std::vector<ChainCase> MakeChainCases() {
                                     Rotate(s.to_sun_px, -25.0 * kDeg),
              re, 3500.0);
     // Predicted before running: flagged or within its covariance
-    // (kEither). Observed: the chain fits the Earth's limb (range twice the
-    // truth, d2 ~ 4,800), a defect of the chain that this test records;
-    // docs/reliability.md, "Fault injection".
-    cases.push_back(RunChainCase(
-        "Earth on the limb", Expect::kKnownChainDefect, s, image));
+    // (kEither). Observed first: the chain fitted the Earth's limb (range
+    // twice the truth, d2 ~ 4,800), a defect; since the bright-core check
+    // runs in the nominal pipeline too, the frame is flagged
+    // (docs/reliability.md, "Fault injection").
+    cases.push_back(
+        RunChainCase("Earth on the limb", Expect::kFlagged, s, image));
   }
   {
     // The Moon half outside the field of view: the camera turned so that
@@ -719,13 +714,6 @@ TEST(FaultInjection, ImageFaultsAreFlaggedOrMeasuredWithinTheirCovariance) {
         c.name.c_str(), c.scene.frame, r.status.c_str(), r.reason.c_str(),
         ExpectName(c.expect), r.n_points, r.sigma_px_est, c.error_km.x(),
         c.error_km.y(), c.error_km.z(), c.d2, c.d2_own);
-    if (c.expect == Expect::kKnownChainDefect) {
-      // Either still the defect (then the filter must gate it) or fixed.
-      if (!r.ok()) {
-        EXPECT_FALSE(r.reason.empty()) << c.name;
-      }
-      continue;
-    }
     if (!r.ok()) {
       EXPECT_FALSE(r.reason.empty()) << c.name;
       EXPECT_NE(c.expect, Expect::kOkWithinGate) << c.name << ": " << r.status

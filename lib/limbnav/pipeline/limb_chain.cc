@@ -90,7 +90,6 @@ double RunPixelsInside(const SegmentSet& runs,
 // Why a finished estimate is not a measurement of the Moon (empty: it is).
 std::string LimbQualityProblem(const LimbFrameResult& r,
                                const SegmentSet& core,
-                               bool use_windows,
                                const LimbQualityOptions& q) {
   std::ostringstream os;
   const double arc_deg = r.arc_half_rad * 180.0 / kPi;
@@ -104,8 +103,7 @@ std::string LimbQualityProblem(const LimbFrameResult& r,
        << q.max_sigma_px << ")";
     return os.str();
   }
-  if (!use_windows && q.min_core_inside > 0.0 && !core.segments.empty() &&
-      r.has_circle) {
+  if (q.min_core_inside > 0.0 && !core.segments.empty() && r.has_circle) {
     const double margin =
         2.0 * std::abs(r.correction_mean_shift_px) + q.core_margin_px;
     double total = 0.0;
@@ -185,10 +183,14 @@ LimbChainOptions MakeLimbChainOptions(const std::string& config,
     options.correct_limb_profile = pipeline == "nominal";
     options.error_correlation_px = options.limb.windows.window_size_px;
     options.bright_run_fraction = pipeline == "overexposed" ? 0.3 : 0.0;
+    // Both pipelines: at least 80 % of the bright core's pixels inside
+    // the fitted limb. On nominal images it catches a limb fitted to
+    // another body merged with the Moon's runs (the Earth behind the lit
+    // limb: tests/fault_injection_chain_test.cc, docs/reliability.md).
+    options.quality.min_core_inside = 0.8;
     if (pipeline == "overexposed") {
       options.quality.min_arc_half_deg = 20.0;
       options.quality.max_sigma_px = 3.0;
-      options.quality.min_core_inside = 0.8;
     }
   }
   options.str_windows.size = options.limb.windows.window_size_px;
@@ -603,7 +605,7 @@ LimbFrameResult ProcessLimbFrame(const LimbFrameInput& input,
   // The bright core, for the quality check; and the runs the segments
   // cycle sees.
   SegmentSet core, bright;
-  if (!options.use_windows && options.quality.min_core_inside > 0.0) {
+  if (options.quality.min_core_inside > 0.0) {
     core = BrightRuns(*segments, options.quality.core_run_fraction);
   }
   if (!options.use_windows && options.bright_run_fraction > 0.0) {
@@ -799,7 +801,7 @@ LimbFrameResult ProcessLimbFrame(const LimbFrameInput& input,
   EstimateFromLimbPoints(points, camera, options, &r, geometry);
   if (r.ok() && options.quality.enabled()) {
     const std::string why =
-        LimbQualityProblem(r, core, options.use_windows, options.quality);
+        LimbQualityProblem(r, core, options.quality);
     if (!why.empty()) {
       r.has_position = false;
       return finish("inconsistent_limb", why);

@@ -62,8 +62,8 @@ struct LimbQualityOptions {
   double min_arc_half_deg = 0.0;
   // Largest rms scatter of the points about the fitted limb [px].
   double max_sigma_px = 0.0;
-  // Segments-only pipeline: smallest fraction of the bright core's pixels
-  // inside the fitted limb widened by 2 |mean spread shift| +
+  // Smallest fraction of the bright core's pixels (from the segments, in
+  // both pipelines) inside the fitted limb widened by 2 |mean spread shift| +
   // core_margin_px (the Moon's core and halo are inside its own limb; a
   // ghost's circle leaves them out). The core: the runs whose mean value
   // is at least core_run_fraction of the brightest run's (when the
