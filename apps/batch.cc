@@ -70,6 +70,17 @@ DEFINE_bool(terrain_offsets,
             "(measurements.csv topography_excess_px, the chain's shape-model "
             "prediction) as a known outward offset of its points.");
 
+DEFINE_double(radius_bias_segment_h,
+              0.0,
+              "limbnav batch: a radius bias that drifts over the arc, one "
+              "value per segment of this length [h] tied by a random walk "
+              "(--radius_bias_drift_px); 0: one constant (docs/batch.md).");
+DEFINE_double(radius_bias_drift_px,
+              0.0,
+              "limbnav batch: 1 sigma of the drifting radius bias's random "
+              "walk over one day [px per sqrt(day)]; needs "
+              "--radius_bias_segment_h.");
+
 namespace limbnav {
 
 void ParseBatchParams(const std::string& text, BatchOptions* options) {
@@ -143,6 +154,17 @@ BatchSetup BatchSetupFromFlags(const char* command) {
   options.huber_sigma = FLAGS_huber_sigma;
   options.max_iterations = FLAGS_max_iterations;
   options.acc_segment_s = 3600.0 * FLAGS_acc_segment_h;
+  LIMBNAV_REQUIRE(FLAGS_radius_bias_segment_h >= 0.0,
+                  "--radius_bias_segment_h: must be >= 0, got "
+                      << FLAGS_radius_bias_segment_h);
+  LIMBNAV_REQUIRE(
+      (FLAGS_radius_bias_segment_h > 0.0) == (FLAGS_radius_bias_drift_px > 0.0),
+      "--radius_bias_segment_h and --radius_bias_drift_px go together (both "
+      "> 0 for a drifting radius bias), got "
+          << FLAGS_radius_bias_segment_h << " and "
+          << FLAGS_radius_bias_drift_px);
+  options.radius_bias_segment_s = 3600.0 * FLAGS_radius_bias_segment_h;
+  options.radius_bias_drift_px = FLAGS_radius_bias_drift_px;
   // The residual acceleration's process as the filter tunes it (docs/
   // filter.md; --acc_sigma_kms2, --acc_tau_h override).
   const FilterOptions filter = FilterOptionsFromFlags(

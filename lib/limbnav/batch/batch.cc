@@ -182,6 +182,25 @@ class TrajectoryCache : public ceres::EvaluationCallback {
 // from the single-shooting trajectory: blocks intrinsics (9),
 // cam_from_body (4), x0 (6), a (3 J), dtheta white (3), dtheta markov (3),
 // radius bias (1). The chain rule d res / d p = (d res / d r_k) S_k[0:3].
+// One step of the drifting radius bias's random walk: (b_j - b_{j-1}) / q
+// [px / px].
+class BiasStep {
+ public:
+  explicit BiasStep(double q_px) : inv_q_(1.0 / q_px) {}
+  template <typename T>
+  bool operator()(const T* b_prev, const T* b_next, T* residual) const {
+    residual[0] = (b_next[0] - b_prev[0]) * inv_q_;
+    return true;
+  }
+  static ceres::CostFunction* Create(double q_px) {
+    return new ceres::AutoDiffCostFunction<BiasStep, 1, 1, 1>(
+        new BiasStep(q_px));
+  }
+
+ private:
+  double inv_q_;
+};
+
 class ShotLimbCost : public ceres::CostFunction {
  public:
   ShotLimbCost(const LimbPointObservation& observation,
@@ -368,6 +387,19 @@ void BatchOptions::Check() const {
                                                   << " must be in (0, 1]");
   LIMBNAV_REQUIRE(init_half_window_s > 0.0,
                   "batch: init_half_window_s must be > 0");
+  LIMBNAV_REQUIRE(std::isfinite(radius_bias_segment_s) &&
+                      radius_bias_segment_s >= 0.0,
+                  "batch: radius_bias_segment_s = " << radius_bias_segment_s
+                                                    << " must be >= 0");
+  LIMBNAV_REQUIRE(radius_bias_segment_s == 0.0 ||
+                      (std::isfinite(radius_bias_drift_px) &&
+                       radius_bias_drift_px > 0.0),
+                  "batch: a drifting radius bias (radius_bias_segment_s > 0) "
+                  "needs radius_bias_drift_px > 0, got "
+                      << radius_bias_drift_px);
+  LIMBNAV_REQUIRE(radius_bias_segment_s == 0.0 ||
+                      radius_bias != BatchParameterMode::kFixed,
+                  "batch: a drifting radius bias cannot be fixed");
   LIMBNAV_REQUIRE(function_tolerance > 0.0 && gradient_tolerance > 0.0 &&
                       parameter_tolerance > 0.0,
                   "batch: solver tolerances must be > 0");
@@ -508,8 +540,18 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
   const std::array<double, kIntrinsicsSize> intrinsics0 = intrinsics;
   Eigen::Quaterniond q0 = calibration.cam_from_body.normalized();
   double q_xyzw[4] = {q0.x(), q0.y(), q0.z(), q0.w()};
-  double radius_bias = calibration.limb.radius_bias_px;
-  const double radius_bias0 = radius_bias;
+  const double radius_bias0 = calibration.limb.radius_bias_px;
+  // The radius bias: one block, or one per segment of a drifting bias.
+  std::vector<int> bias_segment(n, 0);
+  int num_bias_segments = 1;
+  if (options.radius_bias_segment_s > 0.0) {
+    for (int k = 0; k < n; ++k) {
+      bias_segment[k] = static_cast<int>(
+          std::floor((t[k] - t[0]) / options.radius_bias_segment_s));
+    }
+    num_bias_segments = bias_segment[n - 1] + 1;
+  }
+  std::vector<double> radius_bias(num_bias_segments, radius_bias0);
   std::vector<std::array<double, 3>> dtheta_white(n, {0.0, 0.0, 0.0});
   std::vector<std::array<double, 3>> dtheta_markov(n, {0.0, 0.0, 0.0});
 
@@ -601,7 +643,7 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
                                                        a_scaled.data(),
                                                        dtheta_white[k].data(),
                                                        dtheta_markov[k].data(),
-                                                       &radius_bias));
+                                                       &radius_bias[bias_segment[k]]));
       } else {
         auto* functor = new LimbPointResidual(obs);
         auto* cost = new ceres::AutoDiffCostFunction<LimbPointResidual,
@@ -620,7 +662,7 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
                                                        states[k].data(),
                                                        dtheta_white[k].data(),
                                                        dtheta_markov[k].data(),
-                                                       &radius_bias));
+                                                       &radius_bias[bias_segment[k]]));
       }
       limb_frame.push_back(k);
     }
@@ -747,16 +789,49 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
         nullptr,
         q_xyzw);
   }
+  // Segments without points (a gap in the arc) are held by the random walk
+  // alone; a block no residual uses is not in the problem.
+  std::vector<int> bias_points(num_bias_segments, 0);
+  for (int k : limb_frame) ++bias_points[bias_segment[k]];
+  for (int j = 0; j < num_bias_segments; ++j) {
+    if (!problem.HasParameterBlock(&radius_bias[j])) {
+      problem.AddParameterBlock(&radius_bias[j], 1);
+    }
+  }
   if (!Estimated(options.radius_bias)) {
-    problem.SetParameterBlockConstant(&radius_bias);
+    problem.SetParameterBlockConstant(&radius_bias[0]);
   } else if (options.radius_bias == BatchParameterMode::kPrior) {
     problem.AddResidualBlock(
         BlockPrior<1>::Create(
             Eigen::Matrix<double, 1, 1>(radius_bias0),
             Eigen::Matrix<double, 1, 1>(calibration.limb.radius_bias_sigma_px)),
         nullptr,
-        &radius_bias);
+        &radius_bias[0]);
   }
+  // Random walk between consecutive segments: b_j - b_{j-1} ~ N(0, q^2),
+  // q = drift sqrt(L / 1 day).
+  for (int j = 1; j < num_bias_segments; ++j) {
+    const double q_px = options.radius_bias_drift_px *
+                        std::sqrt(options.radius_bias_segment_s / 86400.0);
+    problem.AddResidualBlock(BiasStep::Create(q_px), nullptr,
+                             &radius_bias[j - 1], &radius_bias[j]);
+  }
+  // The reported radius bias: the mean over the points of their segment's
+  // value (weights w_j = points of segment j / all points).
+  Eigen::VectorXd bias_weight = Eigen::VectorXd::Zero(num_bias_segments);
+  for (int j = 0; j < num_bias_segments; ++j) {
+    bias_weight[j] = limb_frame.empty()
+                         ? 1.0 / num_bias_segments
+                         : static_cast<double>(bias_points[j]) /
+                               static_cast<double>(limb_frame.size());
+  }
+  auto mean_radius_bias = [&]() {
+    double b = 0.0;
+    for (int j = 0; j < num_bias_segments; ++j) {
+      b += bias_weight[j] * radius_bias[j];
+    }
+    return b;
+  };
 
   // Solve.
   ceres::Solver::Options solver;
@@ -824,7 +899,7 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
                                       &distance_px)) {
       continue;
     }
-    const double e_px = distance_px - radius_bias -
+    const double e_px = distance_px - radius_bias[bias_segment[k]] -
                         limb_functors[i]->observation().known_offset_px;
     const double e = e_px / limb_functors[i]->observation().sigma_px;
     sum_sq_norm += e * e;
@@ -849,7 +924,16 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
   result.cam_from_body =
       Eigen::Quaterniond(q_xyzw[3], q_xyzw[0], q_xyzw[1], q_xyzw[2])
           .normalized();
-  result.radius_bias_px = radius_bias;
+  result.radius_bias_px = mean_radius_bias();
+  if (options.radius_bias_segment_s > 0.0) {
+    for (int j = 0; j < num_bias_segments; ++j) {
+      BatchResult::RadiusBiasSegment seg;
+      seg.t0_s = j * options.radius_bias_segment_s;
+      seg.estimate_px = radius_bias[j];
+      seg.n_points = bias_points[j];
+      result.radius_bias_segments.push_back(seg);
+    }
+  }
   result.misalignment_change_arcsec =
       RotationVector(result.cam_from_body * q0.conjugate()) * kArcsecPerRad;
   for (int i = 0; i < kIntrinsicsSize; ++i) {
@@ -864,7 +948,7 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
     BatchParameterEstimate p;
     p.name = "radius_bias_px";
     p.initial = radius_bias0;
-    p.estimate = radius_bias;
+    p.estimate = result.radius_bias_px;
     p.mode = options.radius_bias;
     result.calibration.push_back(p);
   }
@@ -908,8 +992,10 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
       calib_tangent.push_back(3);
     }
     if (Estimated(options.radius_bias)) {
-      calib_blocks.push_back(&radius_bias);
-      calib_tangent.push_back(1);
+      for (double& b : radius_bias) {
+        calib_blocks.push_back(&b);
+        calib_tangent.push_back(1);
+      }
     }
     std::vector<std::pair<const double*, const double*>> pairs;
     for (size_t a = 0; a < calib_blocks.size(); ++a) {
@@ -967,6 +1053,22 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
           cov.block(offset[b], offset[a], calib_tangent[b], calib_tangent[a]) =
               block.transpose();
         }
+      }
+      // A drifting radius bias: the segments' sigmas, then their weighted
+      // mean in place of the segments (cov <- T cov T^T), so that the rest
+      // sees one radius_bias_px as with a constant bias.
+      if (Estimated(options.radius_bias) && num_bias_segments > 1) {
+        const int nb = num_bias_segments;
+        const int keep = dim - nb;
+        for (int j = 0; j < nb; ++j) {
+          result.radius_bias_segments[j].sigma_px =
+              std::sqrt(std::max(0.0, cov(keep + j, keep + j)));
+        }
+        Eigen::MatrixXd T = Eigen::MatrixXd::Zero(keep + 1, dim);
+        T.topLeftCorner(keep, keep).setIdentity();
+        T.block(keep, keep, 1, nb) = bias_weight.transpose();
+        cov = (T * cov * T.transpose()).eval();
+        dim = keep + 1;
       }
       // EigenQuaternionManifold: Plus(q, d) = [sin|d| d/|d|, cos|d|] q, a
       // rotation by 2|d| in the camera frame: rotation vector = 2 d.
@@ -1070,7 +1172,7 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
                        std::to_string(frames_with_points) + " frames";
   calibrated.camera = result.camera;
   calibrated.cam_from_body = result.cam_from_body;
-  calibrated.limb.radius_bias_px = radius_bias;
+  calibrated.limb.radius_bias_px = result.radius_bias_px;
   if (result.covariance_ok) {
     auto sigma_of = [&](int i) { return result.calibration[i].sigma; };
     if (Estimated(options.focal)) {

@@ -72,6 +72,18 @@ struct BatchOptions {
   BatchParameterMode tangential = BatchParameterMode::kFixed;  // p1, p2
   BatchParameterMode misalignment = BatchParameterMode::kPrior;
   BatchParameterMode radius_bias = BatchParameterMode::kFree;
+  // A radius bias that drifts over the arc: 0 = one constant (the
+  // default); > 0 = one value per segment of this length [s], tied
+  // between consecutive segments by a random walk whose increment over a
+  // segment has the 1 sigma radius_bias_drift_px * sqrt(segment / 1 day).
+  // The limb points' offset from the true limb is not constant (it follows
+  // the range and phase, docs/batch.md "What limits it"); one constant
+  // aliases its change into the range. The reported radius bias is then
+  // the points-weighted mean of the segments (with its sigma), the
+  // segments are in BatchResult::radius_bias_segments; a prior
+  // (radius_bias = kPrior) holds the first segment.
+  double radius_bias_segment_s = 0.0;
+  double radius_bias_drift_px = 0.0;  // [px per sqrt(day)]
   // The trajectory through the dynamics; without them every frame's
   // position is free (velocity and a_r held) and frames without points are
   // dropped.
@@ -168,6 +180,16 @@ struct BatchResult {
   Eigen::Quaterniond cam_from_body = Eigen::Quaterniond::Identity();
   CameraModel camera;
   double radius_bias_px = 0.0;
+  // With a drifting radius bias (BatchOptions::radius_bias_segment_s > 0):
+  // each segment's start [s after the first frame], estimate and 1 sigma
+  // [px], and its points; empty otherwise.
+  struct RadiusBiasSegment {
+    double t0_s = 0.0;
+    double estimate_px = 0.0;
+    double sigma_px = NAN;
+    int n_points = 0;
+  };
+  std::vector<RadiusBiasSegment> radius_bias_segments;
   // Correlation of the estimated calibration parameters (names in
   // correlation_names: free intrinsics, misalignment_{x,y,z}, radius bias).
   std::vector<std::string> correlation_names;

@@ -170,6 +170,10 @@ std::string BatchJson(const BatchResult& r,
     << ",\n";
   o << "  \"attitude_nuisance\": "
     << (options.attitude_nuisance ? "true" : "false") << ",\n";
+  o << "  \"radius_bias_segment_h\": "
+    << Num(options.radius_bias_segment_s / 3600.0) << ",\n";
+  o << "  \"radius_bias_drift_px\": " << Num(options.radius_bias_drift_px)
+    << ",\n";
   o << "  \"covariance_ok\": " << (r.covariance_ok ? "true" : "false") << ",\n";
   o << "  \"covariance_message\": " << Quote(r.covariance_message) << ",\n";
   o << "  \"calibration\": {\n";
@@ -213,6 +217,19 @@ std::string BatchJson(const BatchResult& r,
     o << (i > 0 ? ",\n    " : "\n    ") << Quote(r.correlation_warnings[i]);
   }
   o << "],\n";
+  // A drifting radius bias: its segments (t0 [h after the first frame],
+  // estimate and sigma [px], points).
+  if (!r.radius_bias_segments.empty()) {
+    o << "  \"radius_bias_segments\": [";
+    for (size_t j = 0; j < r.radius_bias_segments.size(); ++j) {
+      const BatchResult::RadiusBiasSegment& g = r.radius_bias_segments[j];
+      o << (j > 0 ? ",\n    " : "\n    ") << "{\"t0_h\": " << Num(g.t0_s / 3600.0)
+        << ", \"estimate_px\": " << Num(g.estimate_px)
+        << ", \"sigma_px\": " << Num(g.sigma_px)
+        << ", \"n_points\": " << g.n_points << "}";
+    }
+    o << "],\n";
+  }
   // Rms over frames of the batch's own position 1 sigma, camera axes.
   Eigen::Vector3d sigma_sq = Eigen::Vector3d::Zero();
   int counted = 0;

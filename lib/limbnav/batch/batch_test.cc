@@ -298,6 +298,85 @@ TEST(Batch, KnownLimbOffsetsAreRemoved) {
   EXPECT_LT(with.weighted_rms, 1e-6);
 }
 
+// A radius bias that steps by 0.01 px every 2 h (made with the known
+// offsets: the residual is d - b - offset, so offsets of -0.01 j px on the
+// frames of segment j are a bias of b_true + 0.01 j px to the batch). The
+// drifting model, with a random walk loose enough (10 px per sqrt(day))
+// not to pull the steps, recovers every segment's bias on noise-free
+// points, and the trajectory; the constant model cannot fit them; with a
+// random walk of 1e-5 px per sqrt(day) the drifting model is the constant
+// one (same mean bias).
+TEST(Batch, DriftingRadiusBiasIsRecoveredPerSegment) {
+  SyntheticArcOptions o;
+  o.frames = 120;  // 10 h at 300 s
+  o.points_per_frame = 20;
+  o.radius_bias_px = -0.053;
+  SyntheticArc arc =
+      MakeSyntheticArc(o, SyntheticDistortedCamera(), TrueMounting());
+  const double segment_s = 7200.0;
+  const double t0 = arc.frames.front().tdb_s;
+  for (BatchFrame& f : arc.frames) {
+    const int j = static_cast<int>(std::floor((f.tdb_s - t0) / segment_s));
+    f.limb_offset_px = -0.01 * j;
+  }
+  SensorCalibration c;
+  c.camera = arc.camera;
+  c.cam_from_body = arc.cam_from_body;
+  BatchOptions options;
+  options.focal = options.center = options.distortion = options.misalignment =
+      BatchParameterMode::kFixed;
+  options.radius_bias = BatchParameterMode::kFree;
+  options.attitude_nuisance = false;
+  options.huber_sigma = 0.0;
+  const BatchResult constant = SolveBatch(arc.frames, c, options);
+  options.radius_bias_segment_s = segment_s;
+  options.radius_bias_drift_px = 10.0;
+  const BatchResult drifting = SolveBatch(arc.frames, c, options);
+  ASSERT_TRUE(drifting.converged) << drifting.message;
+  ASSERT_EQ(drifting.radius_bias_segments.size(), 5u);
+  double mean = 0.0;
+  int points = 0;
+  for (size_t j = 0; j < drifting.radius_bias_segments.size(); ++j) {
+    const auto& g = drifting.radius_bias_segments[j];
+    EXPECT_NEAR(g.estimate_px, -0.053 + 0.01 * j, 1e-5) << "segment " << j;
+    EXPECT_NEAR(g.t0_s, segment_s * j, 1e-9);
+    EXPECT_TRUE(std::isfinite(g.sigma_px) && g.sigma_px > 0.0);
+    EXPECT_EQ(g.n_points, 24 * 20);
+    mean += g.n_points * g.estimate_px;
+    points += g.n_points;
+  }
+  EXPECT_NEAR(drifting.radius_bias_px, mean / points, 1e-12);
+  EXPECT_NEAR(drifting.calibration.back().estimate, mean / points, 1e-12);
+  EXPECT_TRUE(std::isfinite(drifting.calibration.back().sigma));
+  EXPECT_LT(drifting.weighted_rms, 1e-4);
+  double worst_km = 0.0;
+  for (size_t k = 0; k < drifting.trajectory.size(); ++k) {
+    worst_km = std::max(worst_km, (drifting.trajectory[k].x.head<3>() -
+                                   arc.states[k].head<3>())
+                                      .norm());
+  }
+  EXPECT_LT(worst_km, 1e-3);
+  // The constant model leaves the steps in its residuals.
+  EXPECT_GT(constant.weighted_rms, 1e-3);
+  EXPECT_TRUE(constant.radius_bias_segments.empty());
+  // A random walk too tight to move: the constant model again.
+  options.radius_bias_drift_px = 1e-5;
+  const BatchResult tight = SolveBatch(arc.frames, c, options);
+  EXPECT_NEAR(tight.radius_bias_px, constant.radius_bias_px, 1e-5);
+  EXPECT_NEAR(tight.calibration.back().sigma, constant.calibration.back().sigma,
+              1e-3 * constant.calibration.back().sigma);
+}
+
+TEST(Batch, DriftingRadiusBiasNeedsItsDrift) {
+  BatchOptions options;
+  options.radius_bias_segment_s = 3600.0;
+  EXPECT_THROW(options.Check(), Error);
+  options.radius_bias_drift_px = 0.02;
+  EXPECT_NO_THROW(options.Check());
+  options.radius_bias = BatchParameterMode::kFixed;
+  EXPECT_THROW(options.Check(), Error);
+}
+
 TEST(Batch, NoFrameWithPointsIsRefused) {
   SyntheticArcOptions o;
   o.frames = 5;
