@@ -29,17 +29,19 @@ class SilhouettePlane {
         t_fixed_(terrain.moon_fixed_from_cam * t),
         e_fixed_(terrain.moon_fixed_from_cam * e) {}
 
-  // Moon-fixed unit vector u(psi).
-  Eigen::Vector3d DirectionFixed(double psi) const {
-    return std::cos(psi) * t_fixed_ - std::sin(psi) * e_fixed_;
+  // Moon-fixed unit vector u(psi), given cos(psi) and sin(psi).
+  Eigen::Vector3d DirectionFixed(double c, double s) const {
+    return c * t_fixed_ - s * e_fixed_;
   }
   // tan(beta) of the terrain point at psi (beta < 90 deg, so the tangent
-  // orders the angles).
-  double TanAngle(double psi) const {
-    const double c = std::cos(psi), s = std::sin(psi);
+  // orders the angles), given cos(psi) and sin(psi).
+  double TanAngle(double c, double s) const {
     const double r_km = dem_.RadiusKmAt(c * t_fixed_ - s * e_fixed_);
     // q = m + r u, u = c t - s e: q.t = m.t + r c, q.e = m.e - r s.
     return (m_dot_t_ + r_km * c) / (m_dot_e_ - r_km * s);
+  }
+  double TanAngle(double psi) const {
+    return TanAngle(std::cos(psi), std::sin(psi));
   }
 
  private:
@@ -81,33 +83,51 @@ double SilhouetteExcessRad(const LimbTerrainFrame& terrain,
   const LunarDem& dem = *terrain.dem;
   const double r_max = dem.MaxRadiusKm();
   const double r_min = dem.MinRadiusKm();
-  double best_tan = plane.TanAngle(beta0);
+  // The coarse samples psi_k = beta0 +- k step take their cos and sin by
+  // rotation, (c, s) <- (c cos h - s sin h, s cos h + c sin h), h = +-step
+  // (the sum formulas; the rounding error grows by about 1e-16 a step, so
+  // by under 1e-14 over the at most 1/step samples of a side), and the
+  // test angle delta = psi - beta_best its cosine as
+  // cos psi cos beta_best + sin psi sin beta_best, where
+  // cos(atan b) = 1 / sqrt(1 + b^2) and sin(atan b) = b cos(atan b):
+  // no trigonometric call per sample.
+  const double cos_beta0 = std::cos(beta0), sin_beta0 = std::sin(beta0);
+  const double cos_step = std::cos(options.step_rad);
+  const double sin_step = std::sin(options.step_rad);
+  double best_tan = plane.TanAngle(cos_beta0, sin_beta0);
   double best_psi = beta0;
-  double best_beta = std::atan(best_tan);
-  double line_km = rho * std::sin(best_beta);
+  double cos_best = 1.0 / std::sqrt(1.0 + best_tan * best_tan);
+  double sin_best = best_tan * cos_best;
+  double line_km = rho * sin_best;
   const int n_max = static_cast<int>(std::ceil(1.0 / options.step_rad));
   for (int sign : {-1, 1}) {
     double bound_km = r_max;
     double bound_until = beta0;  // the bound holds up to here
     bool have_bound = false;
+    double c = cos_beta0, s = sin_beta0;
+    const double sin_h = sign * sin_step;
     for (int k = 1; k <= n_max; ++k) {
       const double psi = beta0 + sign * k * options.step_rad;
-      const double delta = std::abs(psi - best_beta);
-      if (r_max * std::cos(delta) < line_km) break;
+      const double c_next = c * cos_step - s * sin_h;
+      s = s * cos_step + c * sin_h;
+      c = c_next;
+      const double cos_delta = c * cos_best + s * sin_best;
+      if (r_max * cos_delta < line_km) break;
       if (!have_bound || sign * (psi - bound_until) > 0.0) {
         double safe_km = 0.0;
         bound_km = dem.LocalMaxRadiusKm(
-            r_min * plane.DirectionFixed(psi), 0, &safe_km);
+            r_min * plane.DirectionFixed(c, s), 0, &safe_km);
         bound_until = psi + sign * safe_km / r_min;
         have_bound = true;
       }
-      if (bound_km * std::cos(delta) < line_km) continue;
-      const double b = plane.TanAngle(psi);
+      if (bound_km * cos_delta < line_km) continue;
+      const double b = plane.TanAngle(c, s);
       if (b > best_tan) {
         best_tan = b;
         best_psi = psi;
-        best_beta = std::atan(best_tan);
-        line_km = rho * std::sin(best_beta);
+        cos_best = 1.0 / std::sqrt(1.0 + best_tan * best_tan);
+        sin_best = best_tan * cos_best;
+        line_km = rho * sin_best;
       }
     }
   }

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <memory>
+#include <random>
 
 #include "limbnav/opnav/christian_robinson.h"
 #include "limbnav/pipeline/limb_chain.h"
@@ -91,6 +92,110 @@ TEST(LimbTopography, SilhouetteMatchesRayMarching) {
   // the silhouette by km.
   EXPECT_LT(worst_km, 0.15);
   EXPECT_GT(largest_excess_km, 1.0);
+}
+
+// The search as it was before the coarse samples took their cos and sin
+// by rotation (std::cos and std::sin at every sample, the test angle by
+// atan of the best tangent): the same samples, the same refinement.
+double SilhouetteExcessBySampleTrig(const LimbTerrainFrame& terrain,
+                                    const Eigen::Vector3d& m,
+                                    const Eigen::Vector3d& t,
+                                    double radius_km,
+                                    const LimbTopographyOptions& options) {
+  const LunarDem& dem = *terrain.dem;
+  const double rho = m.norm();
+  const Eigen::Vector3d e = m / rho;
+  const double beta0 = std::asin(radius_km / rho);
+  const Eigen::Vector3d t_fixed = terrain.moon_fixed_from_cam * t;
+  const Eigen::Vector3d e_fixed = terrain.moon_fixed_from_cam * e;
+  auto direction = [&](double psi) {
+    return Eigen::Vector3d(std::cos(psi) * t_fixed - std::sin(psi) * e_fixed);
+  };
+  auto tan_angle = [&](double psi) {
+    const double r = dem.RadiusKmAt(direction(psi));
+    return (m.dot(t) + r * std::cos(psi)) / (m.dot(e) - r * std::sin(psi));
+  };
+  const double r_max = dem.MaxRadiusKm(), r_min = dem.MinRadiusKm();
+  double best_tan = tan_angle(beta0), best_psi = beta0;
+  double best_beta = std::atan(best_tan);
+  double line_km = rho * std::sin(best_beta);
+  const int n_max = static_cast<int>(std::ceil(1.0 / options.step_rad));
+  for (int sign : {-1, 1}) {
+    double bound_km = r_max, bound_until = beta0;
+    bool have_bound = false;
+    for (int k = 1; k <= n_max; ++k) {
+      const double psi = beta0 + sign * k * options.step_rad;
+      const double delta = std::abs(psi - best_beta);
+      if (r_max * std::cos(delta) < line_km) break;
+      if (!have_bound || sign * (psi - bound_until) > 0.0) {
+        double safe_km = 0.0;
+        bound_km = dem.LocalMaxRadiusKm(r_min * direction(psi), 0, &safe_km);
+        bound_until = psi + sign * safe_km / r_min;
+        have_bound = true;
+      }
+      if (bound_km * std::cos(delta) < line_km) continue;
+      const double b = tan_angle(psi);
+      if (b > best_tan) {
+        best_tan = b;
+        best_psi = psi;
+        best_beta = std::atan(best_tan);
+        line_km = rho * std::sin(best_beta);
+      }
+    }
+  }
+  constexpr double kInvPhi = 0.6180339887498949;
+  double lo = best_psi - options.step_rad, hi = best_psi + options.step_rad;
+  double x1 = hi - kInvPhi * (hi - lo), x2 = lo + kInvPhi * (hi - lo);
+  double f1 = tan_angle(x1), f2 = tan_angle(x2);
+  while (hi - lo > options.fine_step_rad) {
+    if (f1 > f2) {
+      hi = x2;
+      x2 = x1;
+      f2 = f1;
+      x1 = hi - kInvPhi * (hi - lo);
+      f1 = tan_angle(x1);
+    } else {
+      lo = x1;
+      x1 = x2;
+      f1 = f2;
+      x2 = lo + kInvPhi * (hi - lo);
+      f2 = tan_angle(x2);
+    }
+  }
+  return std::atan(std::max({best_tan, f1, f2})) - beta0;
+}
+
+// 2000 random views and limb directions at 40,000-80,000 km: the search
+// with its samples' trigonometry by rotation gives what the search with
+// std::cos / std::sin at every sample gives, to 1e-12 rad (0.08 mm at
+// 80,000 km; the rotation's rounding is about 1e-14 rad).
+TEST(LimbTopography, RotatedSamplesMatchTheSampleTrigSearch) {
+  const std::shared_ptr<const LunarDem> dem = NavigationShapeModel();
+  LimbTerrainFrame terrain;
+  terrain.dem = dem.get();
+  const LimbTopographyOptions options;
+  std::mt19937_64 rng(20261222);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  double worst_rad = 0.0, largest_excess_rad = 0.0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    terrain.moon_fixed_from_cam = SomeRotation(
+        2.0 * kPi * unit(rng), kPi * unit(rng), 2.0 * kPi * unit(rng));
+    const Eigen::Vector3d m(2000.0 * (unit(rng) - 0.5),
+                            2000.0 * (unit(rng) - 0.5),
+                            40000.0 + 40000.0 * unit(rng));
+    const Eigen::Vector3d e = m.normalized();
+    const Eigen::Vector3d x = e.unitOrthogonal();
+    const Eigen::Vector3d y = e.cross(x);
+    const double th = 2.0 * kPi * unit(rng);
+    const Eigen::Vector3d t = std::cos(th) * x + std::sin(th) * y;
+    const double fast = SilhouetteExcessRad(terrain, m, t, kRadiusKm, options);
+    const double direct =
+        SilhouetteExcessBySampleTrig(terrain, m, t, kRadiusKm, options);
+    worst_rad = std::max(worst_rad, std::abs(fast - direct));
+    largest_excess_rad = std::max(largest_excess_rad, std::abs(direct));
+  }
+  EXPECT_LT(worst_rad, 1e-12);
+  EXPECT_GT(largest_excess_rad, 1e-5);  // the terrain does stand out
 }
 
 TEST(LimbTopography, CorrectedRaysGiveBackThePosition) {
