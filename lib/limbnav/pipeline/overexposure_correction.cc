@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "limbnav/util/error.h"
@@ -125,6 +126,11 @@ void OverexposureCalibration::Check() const {
                   "100]");
   LIMBNAV_REQUIRE(positive(tolerance_px),
                   "overexposure calibration: tolerance_px must be > 0");
+  LIMBNAV_REQUIRE(std::isfinite(ghost_cut_relative) &&
+                      ghost_cut_relative >= 0.0 && ghost_cut_relative <= 1e-3,
+                  "overexposure calibration: ghost_cut_relative must be in "
+                  "[0, 1e-3], got "
+                      << ghost_cut_relative);
 }
 
 double LunarLambertRadianceFactor(double mu0,
@@ -262,9 +268,44 @@ LimbSpreadModel::LimbSpreadModel(const OverexposureCalibration& calibration,
                           h * h / 12.0);
       block_begin_.push_back(begin);
       block_end_.push_back(end);
+      // Every cell of the block lies in its square of cells, or at most
+      // h/2 inside the circle from it (the edge cells' radial shift): the
+      // farthest corner of the square from the centroid, plus h, bounds
+      // the distance of its cells from the centroid.
+      double corner2 = 0.0;
+      for (int corner = 0; corner < 4; ++corner) {
+        const double x = circle_.center_px.x() +
+                         (corner & 1 ? bi + 1 : bi) * kBlock * h - cu;
+        const double y = circle_.center_px.y() +
+                         (corner & 2 ? bj + 1 : bj) * kBlock * h - cv;
+        corner2 = std::max(corner2, x * x + y * y);
+      }
+      block_radius_.push_back(std::sqrt(corner2) + h);
       total_e_ += be;
       sum_u += bu;
       sum_v += bv;
+    }
+  }
+  // Ghost cut-off: a cell at distance d (ghost plane) from the evaluation
+  // point adds at most its energy times exp(-d^2 / (2 s_g^2)) (scaled by
+  // f_g / (2 pi s_g^2)), and at most 2 d / (2 s_g^2) times that to dS/dr.
+  // Blocks whose every cell lies beyond ghost_cut_px_ are skipped; all the
+  // skipped cells together then add less than
+  //   f_g / (2 pi s_g^2) E_tot exp(-cut^2 / (2 s_g^2)) = eps T
+  // to S (T the threshold level, eps = ghost_cut_relative), i.e. a change
+  // of ln S at the crossing under eps (1e-9: below 1e-7 px of crossing
+  // radius at the halo's slopes), and less than 2 cut / (2 s_g^2) times
+  // that to dS/dr.
+  {
+    const double sg = cal_.ghost_blur_sigma_px;
+    const double inv_2s2 = 0.5 / (sg * sg);
+    const double worst = cal_.ghost_fraction * inv_2s2 / kPi * total_e_;
+    const double allowed = cal_.ghost_cut_relative * threshold_e_;
+    ghost_cut_px_ = std::numeric_limits<double>::infinity();
+    if (allowed > 0.0 && worst > 0.0) {
+      ghost_cut_px_ =
+          worst > allowed ? std::sqrt(std::log(worst / allowed) / inv_2s2)
+                          : 0.0;
     }
   }
   stray_base_e_ = cal_.stray_fraction * total_e_ /
@@ -369,11 +410,20 @@ void LimbSpreadModel::Evaluate(double r,
       const double gu = principal_px_.x() * (1.0 + m) - pu;
       const double gv = principal_px_.y() * (1.0 + m) - pv;
       double sum = 0.0, dsum = 0.0;
-      for (std::size_t i = 0; i < cell_e_.size(); ++i) {
-        const double du = gu - m * cell_u_[i], dv = gv - m * cell_v_[i];
-        const double w = cell_e_[i] * std::exp(-(du * du + dv * dv) * inv_2s2);
-        sum += w;
-        dsum += w * 2.0 * inv_2s2 * (du * unit.x() + dv * unit.y());
+      const std::size_t n_blocks = block_e_.size();
+      for (std::size_t b = 0; b < n_blocks; ++b) {
+        // Nearest possible cell of the block, in the ghost plane (the
+        // cells are magnified by m about the principal point).
+        const double du = gu - m * block_u_[b], dv = gv - m * block_v_[b];
+        const double reach = ghost_cut_px_ + m * block_radius_[b];
+        if (du * du + dv * dv > reach * reach) continue;  // see constructor
+        for (int i = block_begin_[b]; i < block_end_[b]; ++i) {
+          const double cu = gu - m * cell_u_[i], cv = gv - m * cell_v_[i];
+          const double w =
+              cell_e_[i] * std::exp(-(cu * cu + cv * cv) * inv_2s2);
+          sum += w;
+          dsum += w * 2.0 * inv_2s2 * (cu * unit.x() + cv * unit.y());
+        }
       }
       s += cal_.ghost_fraction * sum * inv_2s2 / kPi;
       ds += cal_.ghost_fraction * dsum * inv_2s2 / kPi;

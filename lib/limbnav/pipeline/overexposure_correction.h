@@ -72,7 +72,9 @@
 // blocks of 4 x 4 cells farther than 2.5 block sizes from the evaluation
 // point count as one source at their centroid, their spread entering the
 // kernel's second-order smoothing term (s^2 += the block's per-axis
-// variance). The direct term is a 1D convolution across the limb. Crossings
+// variance). The ghost's Gaussian sum skips the blocks whose every cell is
+// so far from the evaluation point that all the skipped cells together
+// add under ghost_cut_relative (1e-9) of the threshold level to S. The direct term is a 1D convolution across the limb. Crossings
 // are found by safeguarded Newton steps on ln S (analytic dS/dr). Not modelled:
 // blooming (at 10 ms it spills about one pixel per column end, inside the
 // threshold contour; at long exposures it moves the top and bottom of the
@@ -139,6 +141,10 @@ struct OverexposureCalibration {
   int n_angles = 13;           // position angles where Delta is computed
   int max_iterations = 8;      // correction iterations
   double tolerance_px = 0.01;  // stop when the radius moves less [px]
+  // The ghost sum skips the blocks of cells too far from the evaluation
+  // point to add more than this fraction of the threshold level, all
+  // skipped cells together (0: no cell skipped) [-].
+  double ghost_cut_relative = 1e-9;
 
   // Throws limbnav::Error naming the first bad field.
   void Check() const;
@@ -222,6 +228,10 @@ class LimbSpreadModel {
   // Blocks: energy, centroid, per-axis second moment [px^2], cell range.
   std::vector<double> block_u_, block_v_, block_e_, block_s2_;
   std::vector<int> block_begin_, block_end_;
+  std::vector<double> block_radius_;  // farthest cell from the centroid [px]
+  // Ghost: blocks whose cells are all farther than this from the
+  // evaluation point (ghost plane) are skipped [px] (constructor comment).
+  double ghost_cut_px_ = 0.0;
   double far_distance2_px2_ = 0.0;  // beyond it a block is one source
   double total_e_ = 0.0;
   double stray_base_e_ = 0.0;

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "limbnav/util/error.h"
 #include "limbnav/util/random.h"
@@ -24,6 +26,59 @@ OverexposureScene Scene(double phase_deg, double alpha_deg) {
   scene.phase_rad = phase_deg * kDeg;
   scene.alpha_sun_rad = alpha_deg * kDeg;
   return scene;
+}
+
+// The ghost sum with its far blocks skipped against the sum over every
+// cell (ghost_cut_relative = 0), with the Moon near the principal point so
+// that the ghost of the disk lies on its own limb: S may differ by at most
+// ghost_cut_relative T (plus rounding), the crossing radii by far less
+// than a micro-pixel; and the ghost itself is not negligible there.
+TEST(LimbSpreadModel, SkippedGhostBlocksChangeTheSignalByUnderTheBound) {
+  const CameraModel camera = Camera();
+  const OverexposureScene scene = Scene(40.0, 30.0);
+  OverexposureCalibration full;
+  full.ghost_cut_relative = 0.0;
+  OverexposureCalibration cut = full;
+  cut.ghost_cut_relative = 1e-9;
+  OverexposureCalibration no_ghost = full;
+  no_ghost.ghost_fraction = 0.0;
+  Rng rng(77);
+  auto uniform = [&rng](double lo, double hi) {
+    return lo + (hi - lo) * Uniform01(&rng);
+  };
+  double worst_s = 0.0, worst_r = 0.0, ghost_part = 0.0;
+  double threshold = 0.0;
+  for (int trial = 0; trial < 6; ++trial) {
+    PixelCircle circle;
+    circle.center_px = Eigen::Vector2d(camera.cx_px + uniform(-40, 40),
+                                       camera.cy_px + uniform(-40, 40));
+    circle.radius_px = uniform(90.0, 220.0);
+    const LimbSpreadModel a(full, camera, scene, circle);
+    const LimbSpreadModel b(cut, camera, scene, circle);
+    const LimbSpreadModel c(no_ghost, camera, scene, circle);
+    threshold = a.ThresholdElectrons();
+    for (int k = 0; k < 40; ++k) {
+      const double theta = uniform(-kPi, kPi);
+      const double r = circle.radius_px + uniform(-5.0, 40.0);
+      const Eigen::Vector2d p =
+          circle.center_px + r * Eigen::Vector2d(std::sin(theta),
+                                                 -std::cos(theta));
+      const double sa = a.ExpectedElectrons(p);
+      worst_s = std::max(worst_s,
+                         std::abs(b.ExpectedElectrons(p) - sa) - 1e-13 * sa);
+      ghost_part = std::max(ghost_part, sa - c.ExpectedElectrons(p));
+    }
+    for (int k = 0; k < 6; ++k) {
+      const double theta = -kPi + 2.0 * kPi * (k + 0.5) / 6;
+      const std::optional<double> ra = a.CrossingRadius(theta);
+      const std::optional<double> rb = b.CrossingRadius(theta);
+      ASSERT_EQ(ra.has_value(), rb.has_value());
+      if (ra) worst_r = std::max(worst_r, std::abs(*ra - *rb));
+    }
+  }
+  EXPECT_LE(worst_s, 1e-9 * threshold);
+  EXPECT_LT(worst_r, 1e-6);
+  EXPECT_GT(ghost_part, 1e-4 * threshold);  // the ghost is on the limb
 }
 
 TEST(LunarLambert, NormalAlbedoAtZeroPhase) {
