@@ -243,17 +243,25 @@ double Photometry::RadianceFactor(double mu0,
     case ReflectanceModel::kHapke:
       return HapkeRadianceFactor(options_.hapke, mu0, mu, phase_rad);
     case ReflectanceModel::kLunarLambert: {
-      const double x =
-          std::min(std::abs(phase_rad), M_PI) * (kTableSteps / M_PI);
-      const int k = static_cast<int>(x);
-      const double w = x - k;
-      const double af = albedo_f_table_[k] +
-                        w * (albedo_f_table_[k + 1] - albedo_f_table_[k]);
-      const double l = l_table_[k] + w * (l_table_[k + 1] - l_table_[k]);
+      double af = 0.0, l = 0.0;
+      LunarLambertTerms(phase_rad, &af, &l);
       return af * (2.0 * l * mu0 / (mu0 + mu) + (1.0 - l) * mu0);
     }
   }
   return 0.0;
+}
+
+bool Photometry::LunarLambertTerms(double phase_rad,
+                                   double* albedo_f,
+                                   double* weight_l) const {
+  if (options_.model != ReflectanceModel::kLunarLambert) return false;
+  const double x = std::min(std::abs(phase_rad), M_PI) * (kTableSteps / M_PI);
+  const int k = static_cast<int>(x);
+  const double w = x - k;
+  *albedo_f =
+      albedo_f_table_[k] + w * (albedo_f_table_[k + 1] - albedo_f_table_[k]);
+  *weight_l = l_table_[k] + w * (l_table_[k + 1] - l_table_[k]);
+  return true;
 }
 
 double DiskIntegratedRadianceFactor(const Photometry& photometry,

@@ -167,6 +167,14 @@ class Photometry {
   // evaluated in closed form.
   double PhaseFactor(double phase_rad) const;
   const PhotometryOptions& options() const { return options_; }
+  // For the lunar-Lambert model: the interpolated A f(alpha) and
+  // L(alpha) RadianceFactor uses at this phase, so that
+  //   RadianceFactor(mu0, mu, phase) =
+  //       albedo_f (2 L mu0 / (mu0 + mu) + (1 - L) mu0)
+  // (mu0, mu > 0) with the same arithmetic; false for the other models.
+  bool LunarLambertTerms(double phase_rad,
+                         double* albedo_f,
+                         double* weight_l) const;
 
  private:
   PhotometryOptions options_;

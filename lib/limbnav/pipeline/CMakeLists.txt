@@ -15,5 +15,5 @@ limbnav_add_library(NAME pipeline_test_util
   DEPS pipeline sim io camera)
 limbnav_add_test(NAME pipeline_test
   SRCS overexposure_correction_test.cc process_test.cc
-       limb_topography_test.cc
+       limb_topography_test.cc limb_profile_test.cc
   DEPS pipeline pipeline_test_util sim)

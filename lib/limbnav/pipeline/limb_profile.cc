@@ -6,6 +6,7 @@
 #include <memory>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <vector>
 
 #include "limbnav/util/error.h"
 
@@ -23,6 +24,24 @@ void LimbProfileOptions::Check() const {
 
 namespace internal {
 
+namespace {
+
+// The cv::GaussianBlur kernel of this size and sigma (cached per thread).
+const std::vector<double>& BlurKernel(int taps, double sigma_px) {
+  thread_local int cached_taps = 0;
+  thread_local double cached_sigma = 0.0;
+  thread_local std::vector<double> kernel;
+  if (taps != cached_taps || sigma_px != cached_sigma) {
+    const cv::Mat k = cv::getGaussianKernel(taps, sigma_px, CV_64F);
+    kernel.assign(k.ptr<double>(0), k.ptr<double>(0) + taps);
+    cached_taps = taps;
+    cached_sigma = sigma_px;
+  }
+  return kernel;
+}
+
+}  // namespace
+
 cv::Mat SynthesizeLimbWindow(int row0,
                              int col0,
                              int size,
@@ -38,50 +57,98 @@ cv::Mat SynthesizeLimbWindow(int row0,
   const double phase_rad = std::acos(std::clamp(-s.dot(e), -1.0, 1.0));
   const Eigen::Vector2d c = circle_px.center_px;
   const double radius = circle_px.radius_px;
-  const int pad = static_cast<int>(std::ceil(4.0 * psf_sigma_px));
-  const int side = size + 2 * pad;
-  cv::Mat image(side, side, CV_64FC1);
+  const double radius2 = radius * radius, inv_radius2 = 1.0 / radius2;
+  // For a sample at d = p - c (dist = |d|, inside the circle): with
+  // d0 = (d, 0) / dist, r_hat = (d0 - (d0.e) e) / sqrt(1 - (d0.e)^2), so
+  //   mu0 = n.s = rho r_hat.s - mu e.s
+  //       = (d.k) / (R sqrt(1 - (d.e)^2 / dist^2)) - mu e.s,
+  //   k = (s_x - e_x e.s, s_y - e_y e.s),  mu = sqrt(1 - dist^2 / R^2):
+  // two square roots and one division a sample.
+  const double es = e.dot(s);
+  const double kx = s.x() - e.x() * es, ky = s.y() - e.y() * es;
+  double albedo_f = 0.0, weight_l = 0.0;
+  const bool lunar_lambert =
+      photometry.LunarLambertTerms(phase_rad, &albedo_f, &weight_l);
   auto value = [&](double u, double v) {
-    const Eigen::Vector2d d(u - c.x(), v - c.y());
-    const double dist = d.norm();
-    const double rho = dist / radius;
-    if (!(rho < 1.0)) return 0.0;
-    if (!(dist > 0.0)) return photometry.RadianceFactor(-e.dot(s), 1.0, phase_rad);
-    const double mu = std::sqrt(1.0 - rho * rho);
-    Eigen::Vector3d r_hat(d.x() / dist, d.y() / dist, 0.0);
-    r_hat = (r_hat - r_hat.dot(e) * e).normalized();
-    const Eigen::Vector3d n = rho * r_hat - mu * e;
-    return photometry.RadianceFactor(n.dot(s), mu, phase_rad);
+    const double dx = u - c.x(), dy = v - c.y();
+    const double dist2 = dx * dx + dy * dy;
+    if (!(dist2 < radius2)) return 0.0;
+    if (!(dist2 > 0.0)) return photometry.RadianceFactor(-es, 1.0, phase_rad);
+    const double mu = std::sqrt(1.0 - dist2 * inv_radius2);
+    const double de = dx * e.x() + dy * e.y();
+    const double mu0 =
+        (dx * kx + dy * ky) / (radius * std::sqrt(1.0 - de * de / dist2)) -
+        mu * es;
+    if (!lunar_lambert) return photometry.RadianceFactor(mu0, mu, phase_rad);
+    // Photometry::RadianceFactor's lunar-Lambert arithmetic.
+    if (!(mu0 > 0.0)) return 0.0;
+    return albedo_f *
+           (2.0 * weight_l * mu0 / (mu0 + mu) + (1.0 - weight_l) * mu0);
   };
+  const int pad =
+      psf_sigma_px > 0.0 ? static_cast<int>(std::ceil(4.0 * psf_sigma_px)) : 0;
+  const int side = size + 2 * pad;
+  thread_local std::vector<double> raw, rows;
+  raw.resize(static_cast<std::size_t>(side) * side);
   const int m = samples_per_axis;
+  const double inv_m2 = 1.0 / (m * m);
+  // Pixels within 1.5 px of the circle: |dist - R| < 1.5, i.e. dist^2 in
+  // ((R - 1.5)^2, (R + 1.5)^2) (R > 1.5; else every pixel near the centre).
+  const double near_lo2 = radius > 1.5 ? (radius - 1.5) * (radius - 1.5) : -1.0;
+  const double near_hi2 = (radius + 1.5) * (radius + 1.5);
   for (int i = 0; i < side; ++i) {
     const double v0 = row0 - pad + i;
     for (int j = 0; j < side; ++j) {
       const double u0 = col0 - pad + j;
-      const double d_edge = std::abs(std::hypot(u0 - c.x(), v0 - c.y()) - radius);
+      const double du = u0 - c.x(), dv = v0 - c.y();
+      const double d2 = du * du + dv * dv;
       double sum = 0.0;
-      if (d_edge < 1.5 && m > 1) {
+      if (d2 > near_lo2 && d2 < near_hi2 && m > 1) {
         for (int a = 0; a < m; ++a) {
           for (int b = 0; b < m; ++b) {
             sum += value(u0 - 0.5 + (b + 0.5) / m, v0 - 0.5 + (a + 0.5) / m);
           }
         }
-        sum /= m * m;
+        sum *= inv_m2;
       } else {
         sum = value(u0, v0);
       }
-      image.at<double>(i, j) = scale * sum;
+      raw[static_cast<std::size_t>(i) * side + j] = scale * sum;
     }
   }
-  if (psf_sigma_px > 0.0) {
-    cv::GaussianBlur(image,
-                     image,
-                     cv::Size(2 * pad + 1, 2 * pad + 1),
-                     psf_sigma_px,
-                     psf_sigma_px,
-                     cv::BORDER_REPLICATE);
+  cv::Mat out(size, size, CV_64FC1);
+  if (pad == 0) {
+    for (int i = 0; i < size; ++i) {
+      for (int j = 0; j < size; ++j) out.at<double>(i, j) = raw[i * side + j];
+    }
+    return out;
   }
-  return image(cv::Rect(pad, pad, size, size)).clone();
+  // The PSF: cv::GaussianBlur's kernel, rows then columns, computed only
+  // for the size x size output (each tap reads a synthesised pixel, so
+  // the border rule never enters).
+  const int taps = 2 * pad + 1;
+  const std::vector<double>& kernel = BlurKernel(taps, psf_sigma_px);
+  rows.resize(static_cast<std::size_t>(side) * size);
+  for (int i = 0; i < side; ++i) {
+    const double* in = &raw[static_cast<std::size_t>(i) * side];
+    double* row = &rows[static_cast<std::size_t>(i) * size];
+    for (int j = 0; j < size; ++j) {
+      double sum = 0.0;
+      for (int k = 0; k < taps; ++k) sum += kernel[k] * in[j + k];
+      row[j] = sum;
+    }
+  }
+  for (int i = 0; i < size; ++i) {
+    double* o = out.ptr<double>(i);
+    for (int j = 0; j < size; ++j) {
+      double sum = 0.0;
+      for (int k = 0; k < taps; ++k) {
+        sum += kernel[k] * rows[static_cast<std::size_t>(i + k) * size + j];
+      }
+      o[j] = sum;
+    }
+  }
+  return out;
 }
 
 }  // namespace internal
