@@ -4,6 +4,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <sstream>
 
 #include "limbnav/util/error.h"
@@ -266,6 +271,8 @@ LimbSpreadModel::LimbSpreadModel(const OverexposureCalibration& calibration,
       // Per-axis variance of the block's energy, plus that of one cell.
       block_s2_.push_back(std::max(0.0, 0.5 * (buu / be - cu * cu - cv * cv)) +
                           h * h / 12.0);
+      block_c_.push_back(halo_c_ + 2.0 * cal_.halo_exponent *
+                                       block_s2_.back() * inv_r0_2_);
       block_begin_.push_back(begin);
       block_end_.push_back(end);
       // Every cell of the block lies in its square of cells, or at most
@@ -381,17 +388,21 @@ void LimbSpreadModel::Evaluate(double r,
       }
     };
     const std::size_t n_blocks = block_e_.size();
-    for (std::size_t b = 0; b < n_blocks; ++b) {
-      const double bu = pu - block_u_[b], bv = pv - block_v_[b];
-      if (bu * bu + bv * bv > far_distance2_px2_) {
-        add(bu,
-            bv,
-            block_e_[b],
-            halo_c_ + 2.0 * beta * block_s2_[b] * inv_r0_2_);
-        continue;
-      }
-      for (int i = block_begin_[b]; i < block_end_[b]; ++i) {
-        add(pu - cell_u_[i], pv - cell_v_[i], cell_e_[i], halo_c_);
+#if defined(__SSE2__)
+    if (fast) {
+      HaloSumSse2(pu, pv, unit, &sum, &dsum);
+    } else  // NOLINT(readability/braces)
+#endif
+    {
+      for (std::size_t b = 0; b < n_blocks; ++b) {
+        const double bu = pu - block_u_[b], bv = pv - block_v_[b];
+        if (bu * bu + bv * bv > far_distance2_px2_) {
+          add(bu, bv, block_e_[b], block_c_[b]);
+          continue;
+        }
+        for (int i = block_begin_[b]; i < block_end_[b]; ++i) {
+          add(pu - cell_u_[i], pv - cell_v_[i], cell_e_[i], halo_c_);
+        }
       }
     }
     s += cal_.halo_fraction * halo_norm_ * sum;
@@ -437,6 +448,107 @@ void LimbSpreadModel::Evaluate(double r,
   *signal = s;
   if (derivative != nullptr) *derivative = ds;
 }
+
+#if defined(__SSE2__)
+// The halo sum of Evaluate for beta = 1.5, two sources at a time in SSE2
+// lanes: the same terms (kernel q^-1.5 (1 + c (1.5 / q - 2.5 / q^2)) and
+// its r derivative), far blocks as one source, the cells of the near ones;
+// only the order of the additions differs (two lanes, far blocks first).
+void LimbSpreadModel::HaloSumSse2(double pu,
+                                  double pv,
+                                  const Eigen::Vector2d& unit,
+                                  double* sum,
+                                  double* dsum) const {
+  const __m128d one = _mm_set1_pd(1.0);
+  const __m128d beta = _mm_set1_pd(1.5), b1 = _mm_set1_pd(2.5);
+  const __m128d two_b1 = _mm_set1_pd(5.0);
+  const __m128d inv_r02 = _mm_set1_pd(inv_r0_2_);
+  const __m128d two_inv_r02 = _mm_set1_pd(2.0 * inv_r0_2_);
+  const __m128d vpu = _mm_set1_pd(pu), vpv = _mm_set1_pd(pv);
+  const __m128d ux = _mm_set1_pd(unit.x()), uy = _mm_set1_pd(unit.y());
+  __m128d acc = _mm_setzero_pd(), dacc = _mm_setzero_pd();
+  // Adds the terms of sources at offsets (du, dv), energies e, smoothing c,
+  // in the lanes selected by mask (all ones or zero).
+  auto add2 = [&](__m128d du, __m128d dv, __m128d e, __m128d c,
+                  __m128d mask) {
+    const __m128d q = _mm_add_pd(
+        one,
+        _mm_mul_pd(_mm_add_pd(_mm_mul_pd(du, du), _mm_mul_pd(dv, dv)),
+                   inv_r02));
+    const __m128d iq = _mm_div_pd(one, q);
+    const __m128d qb = _mm_div_pd(iq, _mm_sqrt_pd(q));
+    const __m128d iq2 = _mm_mul_pd(iq, iq);
+    const __m128d a = _mm_add_pd(
+        one,
+        _mm_mul_pd(c, _mm_sub_pd(_mm_mul_pd(beta, iq), _mm_mul_pd(b1, iq2))));
+    acc = _mm_add_pd(acc, _mm_and_pd(mask, _mm_mul_pd(_mm_mul_pd(e, qb), a)));
+    const __m128d da = _mm_mul_pd(
+        c,
+        _mm_add_pd(_mm_mul_pd(_mm_sub_pd(_mm_setzero_pd(), beta), iq2),
+                   _mm_mul_pd(two_b1, _mm_mul_pd(iq2, iq))));
+    const __m128d df =
+        _mm_add_pd(_mm_mul_pd(_mm_sub_pd(_mm_setzero_pd(), beta),
+                              _mm_mul_pd(_mm_mul_pd(qb, iq), a)),
+                   _mm_mul_pd(qb, da));
+    const __m128d along =
+        _mm_add_pd(_mm_mul_pd(du, ux), _mm_mul_pd(dv, uy));
+    dacc = _mm_add_pd(
+        dacc,
+        _mm_and_pd(mask,
+                   _mm_mul_pd(_mm_mul_pd(_mm_mul_pd(e, df), along),
+                              two_inv_r02)));
+  };
+  const __m128d all = _mm_castsi128_pd(_mm_set1_epi32(-1));
+  const __m128d far2 = _mm_set1_pd(far_distance2_px2_);
+  thread_local std::vector<int> near;
+  near.clear();
+  const int n_blocks = static_cast<int>(block_e_.size());
+  int b = 0;
+  for (; b + 1 < n_blocks; b += 2) {
+    const __m128d du = _mm_sub_pd(vpu, _mm_loadu_pd(&block_u_[b]));
+    const __m128d dv = _mm_sub_pd(vpv, _mm_loadu_pd(&block_v_[b]));
+    const __m128d d2 = _mm_add_pd(_mm_mul_pd(du, du), _mm_mul_pd(dv, dv));
+    const __m128d far = _mm_cmpgt_pd(d2, far2);
+    const int bits = _mm_movemask_pd(far);
+    if (bits != 0) {
+      add2(du, dv, _mm_loadu_pd(&block_e_[b]), _mm_loadu_pd(&block_c_[b]),
+           far);
+    }
+    if (!(bits & 1)) near.push_back(b);
+    if (!(bits & 2)) near.push_back(b + 1);
+  }
+  for (; b < n_blocks; ++b) {
+    const double du = pu - block_u_[b], dv = pv - block_v_[b];
+    if (du * du + dv * dv > far_distance2_px2_) {
+      const __m128d lane0 = _mm_castsi128_pd(_mm_set_epi32(0, 0, -1, -1));
+      add2(_mm_set1_pd(du), _mm_set1_pd(dv), _mm_set1_pd(block_e_[b]),
+           _mm_set1_pd(block_c_[b]), lane0);
+    } else {
+      near.push_back(b);
+    }
+  }
+  const __m128d c_cell = _mm_set1_pd(halo_c_);
+  for (int nb : near) {
+    int i = block_begin_[nb];
+    const int end = block_end_[nb];
+    for (; i + 1 < end; i += 2) {
+      add2(_mm_sub_pd(vpu, _mm_loadu_pd(&cell_u_[i])),
+           _mm_sub_pd(vpv, _mm_loadu_pd(&cell_v_[i])),
+           _mm_loadu_pd(&cell_e_[i]), c_cell, all);
+    }
+    if (i < end) {
+      const __m128d lane0 = _mm_castsi128_pd(_mm_set_epi32(0, 0, -1, -1));
+      add2(_mm_set1_pd(pu - cell_u_[i]), _mm_set1_pd(pv - cell_v_[i]),
+           _mm_set1_pd(cell_e_[i]), c_cell, lane0);
+    }
+  }
+  double lanes[2], dlanes[2];
+  _mm_storeu_pd(lanes, acc);
+  _mm_storeu_pd(dlanes, dacc);
+  *sum = lanes[0] + lanes[1];
+  *dsum = dlanes[0] + dlanes[1];
+}
+#endif
 
 double LimbSpreadModel::ExpectedElectrons(const Eigen::Vector2d& p_px) const {
   const Eigen::Vector2d d = p_px - circle_.center_px;

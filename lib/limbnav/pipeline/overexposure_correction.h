@@ -207,6 +207,16 @@ class LimbSpreadModel {
                 double* signal,
                 double* derivative) const;
 
+#if defined(__SSE2__)
+  // The halo sum of Evaluate for beta = 1.5 (and its r derivative), in
+  // SSE2 lanes.
+  void HaloSumSse2(double pu,
+                   double pv,
+                   const Eigen::Vector2d& unit,
+                   double* sum,
+                   double* dsum) const;
+#endif
+
   OverexposureCalibration cal_;
   PixelCircle circle_;
   Eigen::Vector2d principal_px_;
@@ -228,6 +238,7 @@ class LimbSpreadModel {
   // Blocks: energy, centroid, per-axis second moment [px^2], cell range.
   std::vector<double> block_u_, block_v_, block_e_, block_s2_;
   std::vector<int> block_begin_, block_end_;
+  std::vector<double> block_c_;       // far-field smoothing c of a block
   std::vector<double> block_radius_;  // farthest cell from the centroid [px]
   // Ghost: blocks whose cells are all farther than this from the
   // evaluation point (ghost plane) are skipped [px] (constructor comment).

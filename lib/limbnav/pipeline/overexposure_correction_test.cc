@@ -81,6 +81,59 @@ TEST(LimbSpreadModel, SkippedGhostBlocksChangeTheSignalByUnderTheBound) {
   EXPECT_GT(ghost_part, 1e-4 * threshold);  // the ghost is on the limb
 }
 
+// The halo sum for beta = 1.5 runs two sources at a time in SSE2 lanes;
+// any other beta takes the scalar loop with std::pow. With beta 1e-12
+// (relative) away from 1.5 the kernel changes by about 2e-11 relative, so
+// the two paths must agree to 1e-10 in S and dS/dr-driven crossings to
+// 1e-8 px; the halo is switched on alone (no ghost, no stray light).
+TEST(LimbSpreadModel, VectorHaloSumMatchesTheScalarLoop) {
+  const CameraModel camera = Camera();
+  const OverexposureScene scene = Scene(35.0, -60.0);
+  OverexposureCalibration lanes;
+  lanes.halo_exponent = 1.5;
+  lanes.halo_smoothing_px = 1.5;
+  lanes.ghost_fraction = 0.0;
+  lanes.stray_fraction = 0.0;
+  OverexposureCalibration scalar = lanes;
+  scalar.halo_exponent = 1.5 * (1.0 + 1e-12);
+  Rng rng(91);
+  auto uniform = [&rng](double lo, double hi) {
+    return lo + (hi - lo) * Uniform01(&rng);
+  };
+  double worst_relative = 0.0, worst_r = 0.0;
+  int crossings = 0;
+  for (int trial = 0; trial < 5; ++trial) {
+    PixelCircle circle;
+    circle.center_px =
+        Eigen::Vector2d(uniform(300.0, 700.0), uniform(300.0, 700.0));
+    circle.radius_px = uniform(70.0, 200.0) + 0.5 * trial;  // odd counts too
+    const LimbSpreadModel a(lanes, camera, scene, circle);
+    const LimbSpreadModel b(scalar, camera, scene, circle);
+    for (int k = 0; k < 40; ++k) {
+      const double theta = uniform(-kPi, kPi);
+      const double r = circle.radius_px + uniform(-20.0, 60.0);
+      const Eigen::Vector2d p =
+          circle.center_px +
+          r * Eigen::Vector2d(std::sin(theta), -std::cos(theta));
+      const double sa = a.ExpectedElectrons(p), sb = b.ExpectedElectrons(p);
+      ASSERT_GT(sb, 0.0);
+      worst_relative = std::max(worst_relative, std::abs(sa - sb) / sb);
+    }
+    for (int k = 0; k < 8; ++k) {
+      const double theta = -kPi + 2.0 * kPi * (k + 0.5) / 8;
+      const std::optional<double> ra = a.CrossingRadius(theta);
+      const std::optional<double> rb = b.CrossingRadius(theta);
+      ASSERT_EQ(ra.has_value(), rb.has_value());
+      if (!ra) continue;
+      ++crossings;
+      worst_r = std::max(worst_r, std::abs(*ra - *rb));
+    }
+  }
+  EXPECT_LT(worst_relative, 1e-10);
+  EXPECT_LT(worst_r, 1e-8);
+  EXPECT_GT(crossings, 10);
+}
+
 TEST(LunarLambert, NormalAlbedoAtZeroPhase) {
   // At alpha = 0, i = e: I/F = A for every mu (the definition of the normal
   // albedo for a Lommel-Seeliger-like law), with or without f(alpha).
