@@ -69,6 +69,17 @@ DEFINE_bool(exposure_sweep,
             "imaging.overexposed.exposure_sweep_ms (images/overexposed_<ms>ms, "
             "images/sweep.csv).");
 
+DEFINE_int32(star_frames,
+             -1,
+             "Star frames (docs/datasets.md): an extra exposure with the STR "
+             "pointed away from the Moon at every N-th epoch "
+             "(images/stars, str/stars, star_frames.csv); 0 = none; default: "
+             "the scenario's imaging.star_frames.every_n_epochs (0).");
+DEFINE_double(star_exposure_ms,
+              0.0,
+              "Exposure of the star frames [ms] (default: the scenario's "
+              "imaging.star_frames.exposure_ms, 200).");
+
 namespace limbnav {
 
 std::vector<int> ParseFrameList(const std::string& text) {
@@ -107,6 +118,18 @@ int SimulateMain() {
   if (!FLAGS_ideal.empty()) {
     scenario = WithIdealParts(scenario, IdealParts::Parse(FLAGS_ideal));
   }
+  if (FLAGS_star_frames >= 0) {
+    scenario.imaging.star_frames.every_n_epochs = FLAGS_star_frames;
+  }
+  if (FLAGS_star_exposure_ms != 0.0) {
+    LIMBNAV_REQUIRE(FLAGS_star_exposure_ms > 0.0 &&
+                        FLAGS_star_exposure_ms <= 10000.0,
+                    "--star_exposure_ms: must be in (0, 10000], got "
+                        << FLAGS_star_exposure_ms);
+    scenario.imaging.star_frames.exposure_s = 1e-3 * FLAGS_star_exposure_ms;
+  }
+  LIMBNAV_REQUIRE(FLAGS_star_frames >= -1,
+                  "--star_frames: must be >= 0, got " << FLAGS_star_frames);
   SimulateOptions options;
   options.out_dir = FLAGS_out;
   options.quiet = FLAGS_quiet;
@@ -138,6 +161,10 @@ int SimulateMain() {
       s.render_wall_s,
       scenario.knowledge.world.c_str(),
       s.calibration_source == "truth" ? "exact (truth)" : "pre-flight");
+  if (s.star_frames > 0) {
+    std::printf("  %d star frames (images/stars, star_frames.csv)\n",
+                s.star_frames);
+  }
   return 0;
 }
 

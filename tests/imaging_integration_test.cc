@@ -10,6 +10,7 @@
 #include "limbnav/io/csv.h"
 #include "limbnav/io/frames_csv.h"
 #include "limbnav/io/png_io.h"
+#include "limbnav/io/star_frames_csv.h"
 #include "limbnav/sim/simulate.h"
 #include "limbnav/str/segments.h"
 #include "limbnav/str/str_io.h"
@@ -138,6 +139,76 @@ TEST_F(RenderedFrames, FrameIsReproducibleBitForBit) {
               ReadFileToString(*dir_ / "images" / set / "0000.png"))
         << set;
   }
+}
+
+// Star frames (imaging.star_frames) add files and change none: the limb
+// frames' images, segments and frames.csv are byte-identical to the
+// dataset made without them, and the star frame holds the catalogue stars
+// with the Moon out of view and its own attitude knowledge error.
+TEST_F(RenderedFrames, StarFramesAddFilesAndChangeNone) {
+  const auto dir2 = *dir_ / "stars";
+  Scenario scenario = DefaultScenario();
+  scenario.imaging.star_frames.every_n_epochs = 12;
+  SimulateOptions options;
+  options.out_dir = dir2;
+  options.quiet = true;
+  options.segments = true;
+  options.frames = {0, 864};  // star frames at epochs 0 and 864 (12 * 72)
+  RunSimulate(scenario, options);
+  for (const char* set : {"nominal", "overexposed"}) {
+    for (const char* name : {"0000", "0864"}) {
+      const std::string png = std::string(name) + ".png";
+      const std::string csv = std::string(name) + ".segments.csv";
+      EXPECT_EQ(ReadFileToString(dir2 / "images" / set / png),
+                ReadFileToString(*dir_ / "images" / set / png))
+          << set << " " << name;
+      EXPECT_EQ(ReadFileToString(dir2 / "str" / set / csv),
+                ReadFileToString(*dir_ / "str" / set / csv))
+          << set << " " << name;
+    }
+  }
+  EXPECT_EQ(ReadFileToString(dir2 / "frames.csv"),
+            ReadFileToString(*dir_ / "frames.csv"));
+  const auto knowledge = ReadStarFrameKnowledge(dir2 / "star_frames.csv");
+  const auto truth = ReadStarFrameTruth(dir2 / "star_frames.csv");
+  ASSERT_EQ(knowledge.size(), 2u);
+  EXPECT_EQ(knowledge[0].frame, 0);
+  EXPECT_EQ(knowledge[1].frame, 864);
+  const double arcsec = M_PI / 180.0 / 3600.0;
+  const double total_arcsec =
+      scenario.knowledge.uncertainty.attitude.TotalArcsec();
+  const auto limb_truth = ReadFrameTruth(dir2 / "frames.csv");
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_DOUBLE_EQ(knowledge[i].exposure_s, 0.2);
+    // Knowledge = truth with an error of the attitude model's size (the
+    // true mounting is the scenario's).
+    const Eigen::Quaterniond true_body =
+        scenario.cam_from_body.conjugate() * truth[i].cam_from_j2000;
+    const double error = knowledge[i].body_from_j2000.angularDistance(true_body);
+    EXPECT_GT(error, 0.0);
+    EXPECT_LT(error, 6.0 * total_arcsec * arcsec);
+    // The pointing is the limb frame's rotated by 40 deg.
+    EXPECT_NEAR(truth[i].cam_from_j2000.angularDistance(
+                    limb_truth[knowledge[i].frame].cam_from_j2000),
+                40.0 * M_PI / 180.0,
+                1e-9);
+    const std::string name = i == 0 ? "0000" : "0864";
+    const cv::Mat image = ReadPng16(dir2 / "images" / "stars" / (name + ".png"));
+    // No Moon: nothing saturated beyond a few bright stars' cores.
+    int saturated = 0;
+    for (int r = 0; r < image.rows; ++r)
+      for (int c = 0; c < image.cols; ++c)
+        saturated += image.at<uint16_t>(r, c) >= scenario.imaging.sensor.MaxDn();
+    EXPECT_LT(saturated, 200);
+    EXPECT_GT(truth[i].stars_drawn, 10);
+    const auto segments = ReadSegmentsCsv(
+        dir2 / "str" / "stars" / (name + ".segments.csv"));
+    ASSERT_EQ(segments.count(knowledge[i].frame), 1u);
+    EXPECT_GT(segments.at(knowledge[i].frame).segments.size(), 10u);
+  }
+  const CsvTable stars =
+      CsvTable::Load(dir2 / "images" / "stars" / "stars_truth.csv");
+  EXPECT_EQ(stars.num_rows(), truth[0].stars_drawn + truth[1].stars_drawn);
 }
 
 }  // namespace

@@ -2,10 +2,11 @@
 # worked on independently: ephemerides/time/frames/dynamics, and
 # integrators/CR3BP/halo orbits.
 set(ASTRO_EPHEM_SRCS
-  time.cc ephemeris.cc frames.cc dynamics.cc nav_dynamics.cc
+  time.cc ephemeris.cc frames.cc dynamics.cc nav_dynamics.cc star_catalog.cc
 )
 set(ASTRO_EPHEM_TESTS
   time_test.cc ephemeris_test.cc frames_test.cc dynamics_test.cc
+  star_catalog_test.cc
 )
 set(ASTRO_CR3BP_SRCS
   integrators.cc cr3bp.cc halo.cc

@@ -11,13 +11,11 @@ set(RENDER_MOON_TESTS
   roughness_test.cc
 )
 set(RENDER_SENSOR_SRCS
-  star_catalog.cc
   star_field.cc
   sensor.cc
   overexposure.cc
 )
 set(RENDER_SENSOR_TESTS
-  star_catalog_test.cc
   star_field_test.cc
   sensor_test.cc
   overexposure_test.cc

@@ -27,7 +27,7 @@
 #include "limbnav/camera/camera_model.h"
 #include "limbnav/render/radiometry.h"
 #include "limbnav/render/sensor.h"
-#include "limbnav/render/star_catalog.h"
+#include "limbnav/astro/star_catalog.h"
 
 namespace limbnav {
 

@@ -14,7 +14,7 @@
 #include "limbnav/io/png_io.h"
 #include "limbnav/io/yaml_reader.h"
 #include "limbnav/moon/moon_orientation.h"
-#include "limbnav/render/star_catalog.h"
+#include "limbnav/astro/star_catalog.h"
 #include "limbnav/sim/scenario.h"
 #include "limbnav/str/str_io.h"
 #include "limbnav/util/error.h"
@@ -33,7 +33,31 @@ std::string Num(double v) { return FormatNumber(v); }
 
 }  // namespace
 
+void StarFrameSpec::Check() const {
+  LIMBNAV_REQUIRE(every_n_epochs >= 0,
+                  "imaging.star_frames.every_n_epochs must be >= 0 (0 = off)");
+  LIMBNAV_REQUIRE(exposure_s > 0.0 && exposure_s <= 10.0,
+                  "imaging.star_frames.exposure_ms must be in (0, 10000]");
+  LIMBNAV_REQUIRE(offset_deg > 0.0 && offset_deg <= 180.0,
+                  "imaging.star_frames.offset_deg must be in (0, 180]");
+  LIMBNAV_REQUIRE(threshold_dn >= 0 && threshold_dn < 65535,
+                  "imaging.star_frames.threshold_dn must be in [0, 65535) "
+                  "(0 = derived from the detector)");
+}
+
+int StarFrameThresholdDn(const StarFrameSpec& spec,
+                         const SensorOptions& sensor) {
+  if (spec.threshold_dn > 0) return spec.threshold_dn;
+  const double dark_e = sensor.dark_current_e_s * spec.exposure_s;
+  const double sigma_e =
+      std::sqrt(sensor.read_noise_e * sensor.read_noise_e + dark_e +
+                (sensor.dsnu_rms * dark_e) * (sensor.dsnu_rms * dark_e));
+  return static_cast<int>(
+      std::ceil(sensor.bias_dn + (dark_e + 6.0 * sigma_e) / sensor.gain_e_per_dn));
+}
+
 void ImagingSpec::Check() const {
+  star_frames.Check();
   moon.Check();
   radiometry.Check();
   sensor.Check();
@@ -218,6 +242,15 @@ ImagingSpec ParseImagingSpec(const YamlNode& node) {
         n.GetDouble("faintest_vmag", s.star_field.faintest_vmag);
     n.RequireAllKeysUsed();
   }
+  if (node.Has("star_frames")) {
+    const YamlNode n = node.Child("star_frames");
+    StarFrameSpec& f = s.star_frames;
+    f.every_n_epochs = n.GetInt("every_n_epochs", f.every_n_epochs);
+    f.exposure_s = 1e-3 * n.GetPositive("exposure_ms", 1e3 * f.exposure_s);
+    f.offset_deg = n.GetPositive("offset_deg", f.offset_deg);
+    f.threshold_dn = n.GetInt("threshold_dn", f.threshold_dn);
+    n.RequireAllKeysUsed();
+  }
   {
     const YamlNode n = node.Child("str");
     s.segments.threshold_dn = n.GetInt("threshold_dn", s.segments.threshold_dn);
@@ -327,6 +360,15 @@ std::string ImagingSpecToYaml(const ImagingSpec& s) {
   os << "    enabled: " << (s.stars ? "true" : "false") << "\n";
   os << "    catalog: " << s.star_catalog << "\n";
   os << "    faintest_vmag: " << Num(s.star_field.faintest_vmag) << "\n";
+  // Written only when on, so that scenario.yaml of a dataset without star
+  // frames is what it was before they existed.
+  if (s.star_frames.enabled()) {
+    os << "  star_frames:\n";
+    os << "    every_n_epochs: " << s.star_frames.every_n_epochs << "\n";
+    os << "    exposure_ms: " << Num(1e3 * s.star_frames.exposure_s) << "\n";
+    os << "    offset_deg: " << Num(s.star_frames.offset_deg) << "\n";
+    os << "    threshold_dn: " << s.star_frames.threshold_dn << "\n";
+  }
   os << "  str:\n";
   os << "    threshold_dn: " << s.segments.threshold_dn << "\n";
   os << "    max_segments: " << s.segments.max_segments << "\n";
@@ -543,13 +585,75 @@ FrameImaging DatasetImager::RenderFrame(const FrameTruth& t,
   return row;
 }
 
+StarFrameImaging DatasetImager::RenderStarFrame(
+    const StarFrameRender& f,
+    const std::filesystem::path& dir,
+    bool write_segments) const {
+  StarFrameImaging row;
+  row.frame = f.frame;
+  const double exposure_s = spec_.star_frames.exposure_s;
+  cv::Mat optical =
+      cv::Mat::zeros(camera_.height_px, camera_.width_px, CV_64FC1);
+  Radiometry r = spec_.radiometry;
+  r.exposure_s = exposure_s;
+  // The Moon is outside the field (simulate checks it); its sphere still
+  // hides what is behind it.
+  row.stars = RenderStarField(catalog_,
+                              f.cam_from_j2000,
+                              camera_,
+                              r,
+                              spec_.sensor.psf,
+                              spec_.star_field,
+                              SphereOccluder(f.moon_in_cam_km,
+                                             renderer_->BoundingRadiusKm()),
+                              &optical);
+  cv::Mat dn;
+  sensor_.Expose(optical,
+                 exposure_s,
+                 SensorFrameSeed(spec_.noise_seed, f.frame, "stars"),
+                 &dn);
+  const std::string name = FrameName(f.frame);
+  WritePng16(dir / "images" / "stars" / (name + ".png"), dn);
+  if (write_segments) {
+    SegmentOptions star_segments = spec_.segments;
+    star_segments.threshold_dn =
+        StarFrameThresholdDn(spec_.star_frames, spec_.sensor);
+    const SegmentSet segments = ExtractSegments(dn, star_segments);
+    WriteSegmentsCsv(dir / "str" / "stars" / (name + ".segments.csv"),
+                     SegmentFrames{{f.frame, segments}},
+                     spec_.segments.with_sum);
+    row.segments = static_cast<int>(segments.segments.size());
+    row.segments_truncated = segments.truncated;
+  }
+  return row;
+}
+
+void WriteStarsTruthCsv(const std::filesystem::path& path,
+                        const std::vector<StarFrameImaging>& rows) {
+  CsvWriter writer(path, {"frame", "hr", "vmag", "u_px", "v_px", "electrons"});
+  for (const StarFrameImaging& r : rows) {
+    for (const StarImage& s : r.stars) {
+      writer.AddRow({std::to_string(r.frame),
+                     std::to_string(s.hr),
+                     Num(s.vmag),
+                     Num(s.uv_px.x()),
+                     Num(s.uv_px.y()),
+                     Num(s.electrons)});
+    }
+  }
+  writer.Commit();
+}
+
 std::vector<FrameImaging> RenderDatasetImages(
     const Scenario& scenario,
     const ImagingOptions& options,
     const std::filesystem::path& dir,
     const std::vector<FrameTruth>& truth,
-    std::vector<FrameKnowledge>* records) {
+    std::vector<FrameKnowledge>* records,
+    const std::vector<StarFrameRender>& star_frames,
+    std::vector<StarFrameImaging>* star_rows) {
   CHECK_EQ(truth.size(), records->size());
+  CHECK(star_frames.empty() || star_rows != nullptr);
   std::vector<int> frames = options.frames;
   if (frames.empty()) {
     for (int k = 0; k < static_cast<int>(records->size()); ++k)
@@ -584,6 +688,21 @@ std::vector<FrameImaging> RenderDatasetImages(
     progress.Advance();
   });
   progress.Finish();
+  if (!star_frames.empty()) {
+    std::filesystem::create_directories(dir / "images" / "stars");
+    if (options.write_segments)
+      std::filesystem::create_directories(dir / "str" / "stars");
+    star_rows->assign(star_frames.size(), StarFrameImaging{});
+    Progress star_progress(
+        static_cast<int>(star_frames.size()), "star frames", options.progress);
+    ParallelFor(
+        static_cast<int>(star_frames.size()), options.threads, [&](int i) {
+          (*star_rows)[i] = imager.RenderStarFrame(
+              star_frames[i], dir, options.write_segments);
+          star_progress.Advance();
+        });
+    star_progress.Finish();
+  }
   return rows;
 }
 

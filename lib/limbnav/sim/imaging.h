@@ -25,7 +25,7 @@
 #include "limbnav/render/overexposure.h"
 #include "limbnav/render/radiometry.h"
 #include "limbnav/render/sensor.h"
-#include "limbnav/render/star_catalog.h"
+#include "limbnav/astro/star_catalog.h"
 #include "limbnav/render/star_field.h"
 #include "limbnav/str/segments.h"
 #include "limbnav/util/data_paths.h"
@@ -34,6 +34,27 @@ namespace limbnav {
 
 struct Scenario;
 class YamlNode;
+
+// Star frames (docs/datasets.md, "Star frames"): every every_n_epochs-th
+// epoch (frame numbers k with k % every_n_epochs == 0) an extra exposure
+// of exposure_s with the STR pointed away from the Moon: the frame's true
+// camera attitude rotated by offset_deg about the camera's x axis. It is
+// rendered with the stars, the PSF and the detector of the nominal set (no
+// Moon, no over-exposure optics) and written to images/stars/NNNN.png and
+// str/stars/NNNN.segments.csv; star_frames.csv holds its epoch and its own
+// attitude knowledge. Off by default (every_n_epochs = 0), so a scenario
+// without the key makes the datasets it made before.
+struct StarFrameSpec {
+  int every_n_epochs = 0;    // 0 = no star frames
+  double exposure_s = 0.2;   // [s]
+  double offset_deg = 40.0;  // pointing offset from the limb frame [deg]
+  // The STR's segment threshold in star frames [DN]; 0 = derived from the
+  // detector (StarFrameThresholdDn): the Moon frames' 200 DN would keep
+  // only the few brightest stars at 200 ms.
+  int threshold_dn = 0;
+  bool enabled() const { return every_n_epochs > 0; }
+  void Check() const;
+};
 
 struct ImagingSpec {
   MoonRenderOptions moon;  // shape (LOLA DEM by default), photometry, sampling
@@ -56,6 +77,7 @@ struct ImagingSpec {
     return o;
   }();
   std::vector<double> exposure_sweep_ms;  // for the exposure-time study
+  StarFrameSpec star_frames;
 
   void Check() const;
 };
@@ -103,6 +125,32 @@ struct FrameImaging {
   std::vector<SweepImaging> sweep;  // with ImagingOptions::exposure_sweep
 };
 
+// One star frame to render: its number and the true rendering attitude.
+// The star frames' threshold when StarFrameSpec::threshold_dn is 0: the
+// mean background (bias plus the mean dark signal of the exposure) plus 6
+// sigma of the background noise (read noise, dark-current shot noise and
+// DSNU), rounded up: 120 DN for the default detector at 200 ms (100 DN +
+// 5 DN of dark + 6 x 2.6 DN). At 6 sigma a 1024 x 1024 frame has ~1e-3
+// noise pixels above it.
+int StarFrameThresholdDn(const StarFrameSpec& spec, const SensorOptions& sensor);
+
+struct StarFrameRender {
+  int frame = 0;
+  double t_s = 0.0;
+  Eigen::Matrix3d cam_from_j2000 = Eigen::Matrix3d::Identity();
+  // The Moon (hidden stars behind it, if it were in view) [km, true cam].
+  Eigen::Vector3d moon_in_cam_km = Eigen::Vector3d::Zero();
+};
+
+// What a star frame holds (truth: for star_frames.csv's truth columns and
+// images/stars/stars_truth.csv).
+struct StarFrameImaging {
+  int frame = 0;
+  std::vector<StarImage> stars;  // drawn, with their true pixel positions
+  int segments = 0;
+  bool segments_truncated = false;
+};
+
 struct ImagingOptions {
   std::vector<int> frames;  // empty = all
   bool write_segments = true;
@@ -127,6 +175,12 @@ class DatasetImager {
                            const std::filesystem::path& dir,
                            bool write_segments,
                            std::string* status) const;
+  // Writes dir/images/stars/NNNN.png (and str/stars/NNNN.segments.csv) of
+  // a star frame: stars through the PSF at spec.star_frames.exposure_s,
+  // the detector model with the noise seed of set "stars".
+  StarFrameImaging RenderStarFrame(const StarFrameRender& frame,
+                                   const std::filesystem::path& dir,
+                                   bool write_segments) const;
 
  private:
   ImagingSpec spec_;
@@ -149,7 +203,14 @@ std::vector<FrameImaging> RenderDatasetImages(
     const ImagingOptions& options,
     const std::filesystem::path& dir,
     const std::vector<FrameTruth>& truth,
-    std::vector<FrameKnowledge>* records);
+    std::vector<FrameKnowledge>* records,
+    const std::vector<StarFrameRender>& star_frames = {},
+    std::vector<StarFrameImaging>* star_rows = nullptr);
+
+// images/stars/stars_truth.csv (truth): frame, hr, vmag, u_px, v_px,
+// electrons of every star drawn in a star frame.
+void WriteStarsTruthCsv(const std::filesystem::path& path,
+                        const std::vector<StarFrameImaging>& rows);
 
 void WriteImagingCsv(const std::filesystem::path& path,
                      const std::vector<FrameImaging>& rows);

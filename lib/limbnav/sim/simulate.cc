@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -19,6 +20,7 @@
 #include "limbnav/util/error.h"
 #include "limbnav/util/file.h"
 #include "limbnav/util/parallel.h"
+#include "limbnav/util/random.h"
 #include "limbnav/util/staging.h"
 
 namespace limbnav {
@@ -136,6 +138,85 @@ SimulatedFrames BuildFrames(const Scenario& scenario,
   return frames;
 }
 
+SimulatedStarFrames BuildStarFrames(const Scenario& scenario,
+                                    const SimulatedFrames& frames,
+                                    const SensorCalibration& calibration,
+                                    const std::vector<int>& selected) {
+  SimulatedStarFrames out;
+  const StarFrameSpec& spec = scenario.imaging.star_frames;
+  if (!spec.enabled()) return out;
+  const int n = static_cast<int>(frames.knowledge.size());
+  std::vector<int> epochs;
+  for (int k = 0; k < n; k += spec.every_n_epochs) {
+    if (selected.empty() ||
+        std::find(selected.begin(), selected.end(), k) != selected.end()) {
+      epochs.push_back(k);
+    }
+  }
+  std::vector<double> t_s;
+  for (int k : epochs) t_s.push_back(frames.knowledge[k].t_s);
+  const bool ideal =
+      scenario.knowledge.world == "ideal" || scenario.knowledge.exact_attitude;
+  // A seed of their own: the limb frames' errors stay what they were.
+  constexpr uint64_t kStarFrameSalt = 0x73746172ULL;  // "star"
+  const std::vector<Eigen::Vector3d> errors =
+      ideal ? std::vector<Eigen::Vector3d>(epochs.size(),
+                                           Eigen::Vector3d::Zero())
+            : AttitudeKnowledgeErrors(
+                  scenario.knowledge.uncertainty.attitude,
+                  t_s,
+                  DeriveSeed(scenario.knowledge.seed, 0, kStarFrameSalt));
+  const Eigen::Quaterniond offset(
+      Eigen::AngleAxisd(spec.offset_deg * M_PI / 180.0, Eigen::Vector3d::UnitX()));
+  // The Moon must be outside the field: its centre farther from the
+  // boresight than the half-diagonal of the field plus its angular radius.
+  const CameraModel& camera = scenario.camera;
+  const double half_diagonal_rad = std::atan(
+      std::hypot(0.5 * camera.width_px / camera.fx_px,
+                 0.5 * camera.height_px / camera.fy_px));
+  for (std::size_t i = 0; i < epochs.size(); ++i) {
+    const int k = epochs[i];
+    const FrameTruth& t = frames.truth[k];
+    const Eigen::Quaterniond cam_from_j2000 =
+        (offset * t.cam_from_j2000).normalized();
+    const Eigen::Vector3d moon_in_cam_km =
+        cam_from_j2000 * (t.r_moon_j2000_km - t.r_sc_j2000_km);
+    const double moon_angle_rad = std::acos(
+        std::clamp(moon_in_cam_km.normalized().z(), -1.0, 1.0));
+    LIMBNAV_REQUIRE(
+        moon_angle_rad >
+            half_diagonal_rad +
+                std::asin(std::min(
+                    1.0, scenario.moon_radius_km / moon_in_cam_km.norm())),
+        "imaging.star_frames.offset_deg = "
+            << spec.offset_deg << ": the Moon is in star frame " << k
+            << "'s field of view (" << moon_angle_rad * 180.0 / M_PI
+            << " deg from the boresight); give a larger offset");
+    const Eigen::Quaterniond true_body_from_j2000 =
+        (scenario.cam_from_body.conjugate() * cam_from_j2000).normalized();
+    StarFrameKnowledge f;
+    f.frame = k;
+    f.epoch_utc = frames.knowledge[k].epoch_utc;
+    f.t_s = frames.knowledge[k].t_s;
+    f.body_from_j2000 =
+        (RotationFromVector(errors[i]) * true_body_from_j2000).normalized();
+    f.cam_from_body = calibration.cam_from_body;
+    f.exposure_s = spec.exposure_s;
+    out.knowledge.push_back(f);
+    StarFrameTruth truth;
+    truth.frame = k;
+    truth.cam_from_j2000 = cam_from_j2000;
+    out.truth.push_back(truth);
+    StarFrameRender render;
+    render.frame = k;
+    render.t_s = f.t_s;
+    render.cam_from_j2000 = cam_from_j2000.toRotationMatrix();
+    render.moon_in_cam_km = moon_in_cam_km;
+    out.render.push_back(render);
+  }
+  return out;
+}
+
 SimulateSummary RunSimulate(const Scenario& scenario,
                             const SimulateOptions& options) {
   // First what interrupted runs left beside DIR (a dataset moved aside by
@@ -149,6 +230,10 @@ SimulateSummary RunSimulate(const Scenario& scenario,
   const TruthTrajectory truth = GenerateTruthTrajectory(scenario);
   const SensorCalibration calibration = NavigatorCalibration(scenario);
   SimulatedFrames frames = BuildFrames(scenario, truth, calibration);
+  SimulatedStarFrames star_frames =
+      options.images
+          ? BuildStarFrames(scenario, frames, calibration, options.frames)
+          : SimulatedStarFrames{};
 
   StagingDirectory staging(options.out_dir);
   SimulateSummary summary;
@@ -160,9 +245,27 @@ SimulateSummary RunSimulate(const Scenario& scenario,
     imaging.threads = options.threads;
     imaging.exposure_sweep = options.exposure_sweep;
     imaging.progress = !options.quiet;
-    const auto rows = RenderDatasetImages(
-        scenario, imaging, staging.path(), frames.truth, &frames.knowledge);
+    std::vector<StarFrameImaging> star_rows;
+    const auto rows = RenderDatasetImages(scenario,
+                                          imaging,
+                                          staging.path(),
+                                          frames.truth,
+                                          &frames.knowledge,
+                                          star_frames.render,
+                                          &star_rows);
     WriteImagingCsv(staging.path() / "images" / "imaging.csv", rows);
+    if (!star_rows.empty()) {
+      for (std::size_t i = 0; i < star_rows.size(); ++i) {
+        star_frames.truth[i].stars_drawn =
+            static_cast<int>(star_rows[i].stars.size());
+      }
+      WriteStarFramesCsv(staging.path() / "star_frames.csv",
+                         star_frames.knowledge,
+                         star_frames.truth);
+      WriteStarsTruthCsv(staging.path() / "images" / "stars" / "stars_truth.csv",
+                         star_rows);
+      summary.star_frames = static_cast<int>(star_rows.size());
+    }
     if (options.exposure_sweep) {
       WriteSweepCsv(staging.path() / "images" / "sweep.csv", rows);
     }

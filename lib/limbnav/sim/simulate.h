@@ -3,7 +3,10 @@
 // DIR/calibration.yaml (the navigator's pre-flight calibration, with errors:
 // sim/knowledge.h), DIR/frames.csv (knowledge columns and truth columns),
 // DIR/trajectory.oem (truth), and, with images, DIR/images/{nominal,
-// overexposed}/NNNN.png and DIR/str/<set>/NNNN.segments.csv.
+// overexposed}/NNNN.png and DIR/str/<set>/NNNN.segments.csv; with star
+// frames (imaging.star_frames) also DIR/star_frames.csv,
+// DIR/images/stars/NNNN.png, DIR/images/stars/stars_truth.csv and
+// DIR/str/stars/NNNN.segments.csv.
 //
 // The dataset is built in a staging directory beside DIR and renamed onto
 // DIR only when complete, so a failed run leaves DIR as it was.
@@ -16,6 +19,8 @@
 
 #include "limbnav/io/calibration.h"
 #include "limbnav/io/frames_csv.h"
+#include "limbnav/io/star_frames_csv.h"
+#include "limbnav/sim/imaging.h"
 #include "limbnav/sim/scenario.h"
 #include "limbnav/sim/trajectory.h"
 
@@ -44,6 +49,7 @@ struct SimulateSummary {
   double phase_first_deg = 0.0, phase_last_deg = 0.0;
   double halo_period_days = 0.0;
   int frames_rendered = 0;
+  int star_frames = 0;  // star frames rendered (imaging.star_frames)
   double render_wall_s = 0.0;
   double wall_s = 0.0;
 };
@@ -62,6 +68,22 @@ struct SimulatedFrames {
 SimulatedFrames BuildFrames(const Scenario& scenario,
                             const TruthTrajectory& truth,
                             const SensorCalibration& calibration);
+
+// The star frames of scenario.imaging.star_frames (imaging.h): the epochs
+// k % every_n_epochs == 0 among `selected` (empty = all frames), each
+// pointed at R_x(offset) times the limb frame's true camera attitude, with
+// its own attitude knowledge error (AttitudeKnowledgeErrors over the star
+// frames' epochs, a seed of its own; none in the ideal world). Throws
+// limbnav::Error if the Moon would be in a star frame's field of view.
+struct SimulatedStarFrames {
+  std::vector<StarFrameKnowledge> knowledge;
+  std::vector<StarFrameTruth> truth;
+  std::vector<StarFrameRender> render;
+};
+SimulatedStarFrames BuildStarFrames(const Scenario& scenario,
+                                    const SimulatedFrames& frames,
+                                    const SensorCalibration& calibration,
+                                    const std::vector<int>& selected);
 
 SimulateSummary RunSimulate(const Scenario& scenario,
                             const SimulateOptions& options);

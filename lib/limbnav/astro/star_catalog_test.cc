@@ -1,4 +1,4 @@
-#include "limbnav/render/star_catalog.h"
+#include "limbnav/astro/star_catalog.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

@@ -17,8 +17,8 @@
 // light-time are neglected: the largest proper motion in the BSC (about 4"/yr)
 // moves a star by 0.1" in 25 yr beyond the linear model, while one pixel of
 // the AASTR-like STR is 71".
-#ifndef LIMBNAV_RENDER_STAR_CATALOG_H_
-#define LIMBNAV_RENDER_STAR_CATALOG_H_
+#ifndef LIMBNAV_ASTRO_STAR_CATALOG_H_
+#define LIMBNAV_ASTRO_STAR_CATALOG_H_
 
 #include <Eigen/Core>
 #include <filesystem>
@@ -71,4 +71,4 @@ StarCatalog ReadBsc5Catalog(const std::filesystem::path& path,
 
 }  // namespace limbnav
 
-#endif  // LIMBNAV_RENDER_STAR_CATALOG_H_
+#endif  // LIMBNAV_ASTRO_STAR_CATALOG_H_
