@@ -16,7 +16,11 @@
 #include "apps/common_flags.h"
 #include "limbnav/batch/batch_io.h"
 #include "limbnav/eval/batch_evaluation.h"
+#include "limbnav/astro/star_catalog.h"
+#include "limbnav/astro/time.h"
 #include "limbnav/io/calibration.h"
+#include "limbnav/io/star_frames_csv.h"
+#include "limbnav/util/data_paths.h"
 #include "limbnav/pipeline/process.h"
 #include "limbnav/util/error.h"
 #include "limbnav/util/staging.h"
@@ -69,6 +73,29 @@ DEFINE_bool(terrain_offsets,
             "limbnav batch: add each frame's mean terrain silhouette excess "
             "(measurements.csv topography_excess_px, the chain's shape-model "
             "prediction) as a known outward offset of its points.");
+
+DEFINE_bool(stars,
+            false,
+            "limbnav batch: add the dataset's star frames (star_frames.csv, "
+            "str/stars/NNNN.segments.csv): centroids identified against the "
+            "BSC5 catalogue enter as direction residuals (docs/batch.md, "
+            "\"Star frames\").");
+DEFINE_double(star_sigma_px,
+              0.15,
+              "limbnav batch --stars: 1 sigma of a star centroid per axis "
+              "[px].");
+DEFINE_double(star_gate_px,
+              5.0,
+              "limbnav batch --stars: largest distance from a centroid to "
+              "its predicted catalogue star [px].");
+DEFINE_double(star_ambiguity_px,
+              10.0,
+              "limbnav batch --stars: a centroid with a second catalogue "
+              "star predicted this close is not used [px].");
+DEFINE_string(star_catalog,
+              "",
+              "limbnav batch --stars: the BSC5 catalogue file (default "
+              "datasets/stars/bsc5.dat).");
 
 namespace limbnav {
 
@@ -176,6 +203,48 @@ BatchSetup BatchSetupFromFlags(const char* command) {
       f.sigma_inflation = 1.0;
     }
   }
+  options.stars = FLAGS_stars;
+  options.star_sigma_px = FLAGS_star_sigma_px;
+  options.Check();
+  if (FLAGS_stars) {
+    LIMBNAV_REQUIRE(FLAGS_star_gate_px > 0.0 &&
+                        FLAGS_star_ambiguity_px >= FLAGS_star_gate_px,
+                    "--star_gate_px, --star_ambiguity_px: need 0 < gate <= "
+                    "ambiguity, got "
+                        << FLAGS_star_gate_px << ", " << FLAGS_star_ambiguity_px);
+    const fs::path star_csv = setup.dir / "star_frames.csv";
+    LIMBNAV_REQUIRE(fs::exists(star_csv),
+                    "--stars: " << star_csv.string()
+                                << " does not exist (simulate --star_frames N "
+                                   "makes star frames)");
+    const auto star_knowledge = ReadStarFrameKnowledge(star_csv);
+    LIMBNAV_REQUIRE(!star_knowledge.empty(),
+                    "--stars: " << star_csv.string() << " has no star frame");
+    // Proper motion to the arc's first star frame (3 days move a star by
+    // at most 0.03 arcsec).
+    const double epoch_tdb_s = UtcIsoToTdbSeconds(star_knowledge.front().epoch_utc);
+    const StarCatalog catalog = ReadBsc5Catalog(
+        FLAGS_star_catalog.empty() ? DatasetsDir() / "stars" / "bsc5.dat"
+                                   : fs::path(FLAGS_star_catalog),
+        epoch_tdb_s);
+    StarIdentificationOptions identification;
+    identification.gate_px = FLAGS_star_gate_px;
+    identification.ambiguity_px = FLAGS_star_ambiguity_px;
+    setup.star_frames = LoadBatchStarFrames(star_csv,
+                                            setup.dir / "str" / "stars",
+                                            setup.calibration,
+                                            catalog,
+                                            identification,
+                                            &setup.star_input);
+    if (!FLAGS_quiet) {
+      std::printf(
+          "%s: %d star frames, %d centroids, %d identified stars\n",
+          command,
+          setup.star_input.frames,
+          setup.star_input.centroids,
+          setup.star_input.identified);
+    }
+  }
   if (!FLAGS_quiet) {
     std::printf(
         "%s: %d frames, %d with limb points, %d points (%d frames with "
@@ -209,7 +278,8 @@ int BatchMain() {
                                "trajectory.csv",
                                "trajectory.oem",
                                "calibration.yaml"});
-  const BatchResult result = SolveBatch(frames, calibration, options);
+  const BatchResult result =
+      SolveBatch(frames, calibration, options, setup.star_frames);
 
   // The truth, when there is one, only now.
   const BatchTruthReport truth = EvaluateBatchAgainstTruth(
@@ -236,6 +306,15 @@ int BatchMain() {
       result.n_points,
       result.wall_s,
       out.string().c_str());
+  if (result.stars_used > 0) {
+    std::printf(
+        "  %d stars in %d star frames, star residual rms %.3f px (weighted "
+        "%.3f)\n",
+        result.stars_used,
+        result.star_frames_used,
+        result.star_residual_rms_px,
+        result.star_weighted_rms);
+  }
   for (size_t i = 0; i < result.calibration.size(); ++i) {
     const BatchParameterEstimate& p = result.calibration[i];
     if (p.mode == BatchParameterMode::kFixed) continue;

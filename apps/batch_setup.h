@@ -23,6 +23,9 @@ struct BatchSetup {
   BatchOptions options;
   std::vector<BatchFrame> frames;
   BatchInputSummary input;
+  // --stars: the dataset's star frames, identified (empty without).
+  std::vector<BatchStarFrame> star_frames;
+  StarInputSummary star_input;
 };
 
 // Validates the flags (limbnav::Error naming the flag) and loads the inputs.

@@ -22,7 +22,11 @@ DEFINE_string(estimate,
               "limbnav calibrate: the calibration groups to estimate, comma "
               "separated (focal, center, distortion, tangential, "
               "misalignment, radius_bias); each is run alone, then all "
-              "together.");
+              "together. 'stars' adds the dataset's star frames to every "
+              "run (as batch --stars) and one more joint run without them "
+              "(all_without_stars).");
+
+DECLARE_bool(stars);
 
 namespace limbnav {
 namespace {
@@ -72,13 +76,19 @@ void SetGroup(const std::string& group,
 int CalibrateMain() {
   namespace fs = std::filesystem;
   std::vector<std::string> groups;
+  bool stars = false;
   {
     std::stringstream ss(FLAGS_estimate);
     std::string item;
     while (std::getline(ss, item, ',')) {
-      if (!item.empty()) groups.push_back(item);
+      if (item == "stars") {
+        stars = true;
+      } else if (!item.empty()) {
+        groups.push_back(item);
+      }
     }
   }
+  if (stars) FLAGS_stars = true;
   LIMBNAV_REQUIRE(!groups.empty(), "--estimate: no calibration group given");
   {
     BatchOptions check;
@@ -118,6 +128,14 @@ int CalibrateMain() {
     }
     runs.push_back(all);
   }
+  if (stars) {
+    Run without{"all_without_stars", base};
+    for (const std::string& g : groups) {
+      SetGroup(g, EstimatedMode(g, setup.calibration), &without.options);
+    }
+    without.options.stars = false;
+    runs.push_back(without);
+  }
 
   // The directory as one unit (as batch/): written in a staging directory
   // that replaces `out` when complete.
@@ -139,19 +157,21 @@ int CalibrateMain() {
       "| --- | --- | --- | --- | --- | --- |\n";
   BatchResult last;
   for (const Run& run : runs) {
-    const BatchResult r =
-        SolveBatch(setup.frames, setup.calibration, run.options);
+    const BatchResult r = SolveBatch(
+        setup.frames, setup.calibration, run.options, setup.star_frames);
     const BatchTruthReport truth =
         EvaluateBatchAgainstTruth(setup.frames_csv,
                                   setup.dir / "scenario.yaml",
                                   setup.frames,
                                   setup.calibration,
                                   r);
-    std::printf("calibrate: %-13s %s, %d iterations, weighted rms %.3f\n",
-                run.name.c_str(),
-                r.converged ? "converged" : "NOT converged",
-                r.iterations,
-                r.weighted_rms);
+    std::printf(
+        "calibrate: %-17s %s, %d iterations, weighted rms %.3f, %d stars\n",
+        run.name.c_str(),
+        r.converged ? "converged" : "NOT converged",
+        r.iterations,
+        r.weighted_rms,
+        r.stars_used);
     auto flags_for = [&](const std::string& name) {
       std::string flags;
       for (const std::string& w : r.correlation_warnings) {
@@ -223,7 +243,9 @@ int CalibrateMain() {
                             : NAN);
       }
     }
-    last = r;
+    // The calibration file is the joint run's with everything asked for
+    // (stars included when asked), not the comparison run without them.
+    if (run.name != "all_without_stars") last = r;
   }
   table.Commit();
   WriteFileAtomic(staging.path() / "calibrate.md", md);

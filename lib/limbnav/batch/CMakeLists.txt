@@ -12,4 +12,5 @@ limbnav_add_library(NAME batch_synthetic
 limbnav_add_test(NAME batch_test
   SRCS limb_residual_test.cc dynamics_residual_test.cc single_shooting_test.cc
        batch_test.cc batch_io_test.cc star_measurement_test.cc
+       star_residual_test.cc
   DEPS batch batch_synthetic)

@@ -13,7 +13,9 @@
 #include <sstream>
 
 #include "limbnav/astro/frames.h"
+#include "limbnav/batch/limb_residual.h"
 #include "limbnav/batch/single_shooting.h"
+#include "limbnav/batch/star_residual.h"
 #include "limbnav/opnav/locate.h"
 #include "limbnav/util/error.h"
 
@@ -368,6 +370,9 @@ void BatchOptions::Check() const {
                                                   << " must be in (0, 1]");
   LIMBNAV_REQUIRE(init_half_window_s > 0.0,
                   "batch: init_half_window_s must be > 0");
+  LIMBNAV_REQUIRE(std::isfinite(star_sigma_px) && star_sigma_px > 0.0,
+                  "batch: star_sigma_px = " << star_sigma_px
+                                            << " must be > 0");
   LIMBNAV_REQUIRE(function_tolerance > 0.0 && gradient_tolerance > 0.0 &&
                       parameter_tolerance > 0.0,
                   "batch: solver tolerances must be > 0");
@@ -375,7 +380,8 @@ void BatchOptions::Check() const {
 
 BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
                        const SensorCalibration& calibration,
-                       const BatchOptions& options) {
+                       const BatchOptions& options,
+                       const std::vector<BatchStarFrame>& star_frames) {
   const auto start = std::chrono::steady_clock::now();
   options.Check();
   calibration.Check();
@@ -711,6 +717,70 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
     }
   }
 
+  // Star frames: measured centroids against the catalogue directions
+  // (star_residual.h), each frame with its own attitude nuisance.
+  std::vector<std::array<double, 3>> star_dtheta(
+      options.stars ? star_frames.size() : 0, {0.0, 0.0, 0.0});
+  std::vector<const StarDirectionResidual*> star_functors;
+  std::vector<int> star_frame_of;
+  if (options.stars) {
+    const double total_rad = att.TotalArcsec() / kArcsecPerRad;
+    auto* star_loss = options.huber_sigma > 0.0
+                          ? new ceres::HuberLoss(options.huber_sigma)
+                          : nullptr;
+    bool loss_used = false;
+    for (size_t j = 0; j < star_frames.size(); ++j) {
+      const BatchStarFrame& f = star_frames[j];
+      LIMBNAV_REQUIRE(f.uv_px.size() == f.dir_j2000.size(),
+                      "batch: star frame " << f.frame << " has "
+                                           << f.uv_px.size() << " centroids and "
+                                           << f.dir_j2000.size()
+                                           << " directions");
+      if (f.uv_px.empty()) continue;
+      const Eigen::Matrix3d body_from_j2000 =
+          f.body_from_j2000.normalized().toRotationMatrix();
+      for (size_t i = 0; i < f.uv_px.size(); ++i) {
+        LIMBNAV_REQUIRE(f.uv_px[i].allFinite() && f.dir_j2000[i].allFinite() &&
+                            std::abs(f.dir_j2000[i].norm() - 1.0) < 1e-9,
+                        "batch: star frame " << f.frame << " star " << i
+                                             << ": non-finite centroid or "
+                                                "non-unit direction");
+        StarObservation obs;
+        obs.uv_px = f.uv_px[i];
+        obs.dir_j2000 = f.dir_j2000[i];
+        obs.body_from_j2000 = body_from_j2000;
+        obs.sigma_px = options.star_sigma_px;
+        obs.skew_px = calibration.camera.skew_px;
+        auto* functor = new StarDirectionResidual(obs);
+        star_functors.push_back(functor);
+        star_frame_of.push_back(static_cast<int>(j));
+        problem.AddResidualBlock(
+            new ceres::AutoDiffCostFunction<StarDirectionResidual,
+                                            2,
+                                            kIntrinsicsSize,
+                                            4,
+                                            3>(functor),
+            star_loss,
+            intrinsics.data(),
+            q_xyzw,
+            star_dtheta[j].data());
+        loss_used = loss_used || star_loss != nullptr;
+      }
+      ++result.star_frames_used;
+      if (options.attitude_nuisance && total_rad > 0.0) {
+        problem.AddResidualBlock(
+            BlockPrior<3>::Create(Eigen::Vector3d::Zero(),
+                                  Eigen::Vector3d::Constant(total_rad)),
+            nullptr,
+            star_dtheta[j].data());
+      } else {
+        problem.SetParameterBlockConstant(star_dtheta[j].data());
+      }
+    }
+    if (!loss_used) delete star_loss;
+    result.stars_used = static_cast<int>(star_functors.size());
+  }
+
   // Calibration: fixed, prior, free.
   std::vector<int> fixed_intrinsics, free_intrinsics;
   Eigen::Matrix<double, kIntrinsicsSize, 1> prior_mean, prior_sigma;
@@ -842,6 +912,28 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
   if (counted > 0) {
     result.weighted_rms = std::sqrt(sum_sq_norm / counted);
     result.residual_rms_px = std::sqrt(sum_sq_px / counted);
+  }
+  {
+    double star_sq_px = 0.0;
+    int star_axes = 0;
+    for (size_t i = 0; i < star_functors.size(); ++i) {
+      double uv[2];
+      if (!star_functors[i]->Predict(intrinsics.data(),
+                                     q_xyzw,
+                                     star_dtheta[star_frame_of[i]].data(),
+                                     uv)) {
+        continue;
+      }
+      const Eigen::Vector2d e =
+          Eigen::Vector2d(uv[0], uv[1]) - star_functors[i]->observation().uv_px;
+      star_sq_px += e.squaredNorm();
+      star_axes += 2;
+    }
+    if (star_axes > 0) {
+      result.star_residual_rms_px = std::sqrt(star_sq_px / star_axes);
+      result.star_weighted_rms =
+          result.star_residual_rms_px / options.star_sigma_px;
+    }
   }
 
   // Estimates.

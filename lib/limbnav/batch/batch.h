@@ -51,6 +51,16 @@ struct BatchFrame {
   double limb_offset_px = 0.0;
 };
 
+// What the batch knows of one star frame (batch/star_measurement.h makes
+// it from the segments): the attitude knowledge of its own pointing and
+// the identified stars, measured centroid and catalogue direction.
+struct BatchStarFrame {
+  int frame = 0;
+  Eigen::Quaterniond body_from_j2000 = Eigen::Quaterniond::Identity();
+  std::vector<Eigen::Vector2d> uv_px;        // distorted centroids
+  std::vector<Eigen::Vector3d> dir_j2000;    // catalogue directions, unit
+};
+
 enum class BatchParameterMode {
   kFixed,  // held at the calibration file's value
   kPrior,  // estimated with the file's 1 sigma as a prior
@@ -86,8 +96,17 @@ struct BatchOptions {
   // Per-frame attitude knowledge error as nuisance parameters (white and
   // Gauss-Markov parts with the calibration file's attitude model).
   bool attitude_nuisance = true;
+  // Star frames (the star_frames argument of SolveBatch): their residuals
+  // enter when true (star_residual.h), each frame with its own attitude
+  // knowledge error as a white nuisance of the model's total sigma
+  // (uncertainty.attitude, sqrt(white^2 + markov^2)) when
+  // attitude_nuisance is on. star_sigma_px: the centroid's 1 sigma per
+  // axis (docs/batch.md, "Star frames", says where 0.15 px comes from).
+  bool stars = true;
+  double star_sigma_px = 0.15;
   // Huber loss threshold on the normalised limb residual [sigma]; <= 0:
-  // plain least squares.
+  // plain least squares. The star residuals get their own Huber loss of
+  // the same threshold.
   double huber_sigma = 3.0;
   // Second, redescending stage of the robust loss [sigma]; 0: off. The
   // Huber loss bounds an outlier's influence but does not remove it: a
@@ -158,6 +177,10 @@ struct BatchResult {
   int n_frames = 0, n_frames_with_points = 0, n_points = 0;
   int n_downweighted = 0;        // points beyond huber_sigma at the solution
   int n_rejected = 0;  // points beyond reject_sigma (no weight), if it is on
+  int stars_used = 0;        // star residuals (2 each) in the problem
+  int star_frames_used = 0;  // star frames with at least one of them
+  double star_weighted_rms = NAN;     // rms per axis, normalised
+  double star_residual_rms_px = NAN;  // rms per axis [px]
   double weighted_rms = NAN;     // rms of the normalised limb residuals
   double residual_rms_px = NAN;  // rms limb distance [px]
   std::vector<BatchParameterEstimate> calibration;  // fx..p2, radius_bias_px
@@ -185,7 +208,8 @@ struct BatchResult {
 // covariance are reported in the result.
 BatchResult SolveBatch(const std::vector<BatchFrame>& frames,
                        const SensorCalibration& calibration,
-                       const BatchOptions& options);
+                       const BatchOptions& options,
+                       const std::vector<BatchStarFrame>& star_frames = {});
 
 // body_from_j2000 * J2000_from_eclip.
 Eigen::Matrix3d BodyFromEclip(const Eigen::Quaterniond& body_from_j2000);

@@ -11,14 +11,22 @@
 #include "limbnav/io/calibration.h"
 #include "limbnav/io/csv.h"
 #include "limbnav/io/oem.h"
+#include "limbnav/io/star_frames_csv.h"
 #include "limbnav/opnav/locate.h"
 #include "limbnav/util/error.h"
+#include "limbnav/str/str_io.h"
 #include "limbnav/util/file.h"
 
 namespace limbnav {
 namespace {
 
 namespace fs = std::filesystem;
+
+std::string FrameFileStem(int frame) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "%04d", frame);
+  return name;
+}
 
 std::string FrameFileName(int frame) {
   char name[32];
@@ -235,7 +243,12 @@ std::string BatchJson(const BatchResult& r,
       << ",\n";
     o << "  \"position_nees\": " << Num(truth.position_nees) << ",\n";
   }
-  o << "  \"stars_used\": 0,\n";
+  o << "  \"stars_used\": " << r.stars_used << ",\n";
+  o << "  \"star_frames_used\": " << r.star_frames_used << ",\n";
+  o << "  \"star_sigma_px\": " << Num(options.star_sigma_px) << ",\n";
+  o << "  \"star_weighted_rms\": " << Num(r.star_weighted_rms) << ",\n";
+  o << "  \"star_residual_rms_px\": " << Num(r.star_residual_rms_px)
+    << ",\n";
   o << "  \"wall_s\": " << Num(r.wall_s) << "\n";
   o << "}\n";
   return o.str();
@@ -325,6 +338,60 @@ void WriteBatchOutputs(const fs::path& out_dir,
   if (write_calibration) {
     WriteCalibrationFile(out_dir / "calibration.yaml", result.calibrated);
   }
+}
+
+std::vector<BatchStarFrame> LoadBatchStarFrames(
+    const fs::path& star_frames_csv,
+    const fs::path& segments_dir,
+    const SensorCalibration& calibration,
+    const StarCatalog& catalog,
+    const StarIdentificationOptions& identification,
+    StarInputSummary* summary) {
+  const std::vector<StarFrameKnowledge> knowledge =
+      ReadStarFrameKnowledge(star_frames_csv);
+  StarCentroidOptions centroid;
+  centroid.width_px = calibration.camera.width_px;
+  centroid.height_px = calibration.camera.height_px;
+  const Eigen::Matrix3d cam_from_body =
+      calibration.cam_from_body.normalized().toRotationMatrix();
+  StarInputSummary s;
+  s.frames = static_cast<int>(knowledge.size());
+  std::vector<BatchStarFrame> out;
+  for (const StarFrameKnowledge& k : knowledge) {
+    const fs::path file = segments_dir / (FrameFileStem(k.frame) + ".segments.csv");
+    LIMBNAV_REQUIRE(fs::exists(file),
+                    star_frames_csv.string()
+                        << ": star frame " << k.frame << " has no segments file "
+                        << file.string());
+    const SegmentFrames segments = ReadSegmentsCsv(file);
+    BatchStarFrame f;
+    f.frame = k.frame;
+    f.body_from_j2000 = k.body_from_j2000;
+    // The background the segment sums stand on: bias and mean dark signal.
+    const DetectorCalibration& d = calibration.detector;
+    centroid.background_dn =
+        d.bias_dn + d.dark_current_e_s * k.exposure_s / d.gain_e_per_dn;
+    const auto it = segments.find(k.frame);
+    if (it != segments.end()) {
+      const std::vector<StarCentroid> centroids =
+          StarCentroids(it->second, centroid);
+      s.centroids += static_cast<int>(centroids.size());
+      const Eigen::Matrix3d cam_from_j2000 =
+          cam_from_body * k.body_from_j2000.toRotationMatrix();
+      for (const StarMatch& m : IdentifyStars(centroids,
+                                              catalog,
+                                              cam_from_j2000,
+                                              calibration.camera,
+                                              identification)) {
+        f.uv_px.push_back(m.uv_px);
+        f.dir_j2000.push_back(m.dir_j2000);
+      }
+    }
+    s.identified += static_cast<int>(f.uv_px.size());
+    out.push_back(std::move(f));
+  }
+  if (summary != nullptr) *summary = s;
+  return out;
 }
 
 }  // namespace limbnav

@@ -24,7 +24,9 @@
 #include <string>
 #include <vector>
 
+#include "limbnav/astro/star_catalog.h"
 #include "limbnav/batch/batch.h"
+#include "limbnav/batch/star_measurement.h"
 #include "limbnav/io/frames_csv.h"
 
 namespace limbnav {
@@ -44,6 +46,25 @@ std::vector<BatchFrame> LoadBatchFrames(
     const std::filesystem::path& measurements_csv,
     BatchInputSummary* summary = nullptr,
     bool terrain_offsets = false);
+
+// Star frames of a dataset for the batch (docs/batch.md, "Star frames"):
+// star_frames.csv's knowledge columns, each frame's segments from
+// segments_dir/NNNN.segments.csv, centroids and identification
+// (star_measurement.h) with the calibration file's camera, mounting and
+// detector bias, and the catalogue (propagated by the caller to the arc's
+// epoch). A frame without a segments file is an error naming it.
+struct StarInputSummary {
+  int frames = 0;      // rows of star_frames.csv
+  int centroids = 0;   // blobs found
+  int identified = 0;  // stars identified (all frames)
+};
+std::vector<BatchStarFrame> LoadBatchStarFrames(
+    const std::filesystem::path& star_frames_csv,
+    const std::filesystem::path& segments_dir,
+    const SensorCalibration& calibration,
+    const StarCatalog& catalog,
+    const StarIdentificationOptions& identification,
+    StarInputSummary* summary = nullptr);
 
 // What an evaluation against the truth adds to batch.json (filled by
 // eval/batch_evaluation.h, never by the batch; has_truth false for
