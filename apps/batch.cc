@@ -14,14 +14,14 @@
 #include "apps/batch_setup.h"
 #include "apps/command.h"
 #include "apps/common_flags.h"
-#include "limbnav/batch/batch_io.h"
-#include "limbnav/eval/batch_evaluation.h"
 #include "limbnav/astro/star_catalog.h"
 #include "limbnav/astro/time.h"
+#include "limbnav/batch/batch_io.h"
+#include "limbnav/eval/batch_evaluation.h"
 #include "limbnav/io/calibration.h"
 #include "limbnav/io/star_frames_csv.h"
-#include "limbnav/util/data_paths.h"
 #include "limbnav/pipeline/process.h"
+#include "limbnav/util/data_paths.h"
 #include "limbnav/util/error.h"
 #include "limbnav/util/staging.h"
 
@@ -211,7 +211,8 @@ BatchSetup BatchSetupFromFlags(const char* command) {
                         FLAGS_star_ambiguity_px >= FLAGS_star_gate_px,
                     "--star_gate_px, --star_ambiguity_px: need 0 < gate <= "
                     "ambiguity, got "
-                        << FLAGS_star_gate_px << ", " << FLAGS_star_ambiguity_px);
+                        << FLAGS_star_gate_px << ", "
+                        << FLAGS_star_ambiguity_px);
     const fs::path star_csv = setup.dir / "star_frames.csv";
     LIMBNAV_REQUIRE(fs::exists(star_csv),
                     "--stars: " << star_csv.string()
@@ -222,7 +223,8 @@ BatchSetup BatchSetupFromFlags(const char* command) {
                     "--stars: " << star_csv.string() << " has no star frame");
     // Proper motion to the arc's first star frame (3 days move a star by
     // at most 0.03 arcsec).
-    const double epoch_tdb_s = UtcIsoToTdbSeconds(star_knowledge.front().epoch_utc);
+    const double epoch_tdb_s =
+        UtcIsoToTdbSeconds(star_knowledge.front().epoch_utc);
     const StarCatalog catalog = ReadBsc5Catalog(
         FLAGS_star_catalog.empty() ? DatasetsDir() / "stars" / "bsc5.dat"
                                    : fs::path(FLAGS_star_catalog),
@@ -237,12 +239,11 @@ BatchSetup BatchSetupFromFlags(const char* command) {
                                             identification,
                                             &setup.star_input);
     if (!FLAGS_quiet) {
-      std::printf(
-          "%s: %d star frames, %d centroids, %d identified stars\n",
-          command,
-          setup.star_input.frames,
-          setup.star_input.centroids,
-          setup.star_input.identified);
+      std::printf("%s: %d star frames, %d centroids, %d identified stars\n",
+                  command,
+                  setup.star_input.frames,
+                  setup.star_input.centroids,
+                  setup.star_input.identified);
     }
   }
   if (!FLAGS_quiet) {

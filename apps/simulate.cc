@@ -122,10 +122,10 @@ int SimulateMain() {
     scenario.imaging.star_frames.every_n_epochs = FLAGS_star_frames;
   }
   if (FLAGS_star_exposure_ms != 0.0) {
-    LIMBNAV_REQUIRE(FLAGS_star_exposure_ms > 0.0 &&
-                        FLAGS_star_exposure_ms <= 10000.0,
-                    "--star_exposure_ms: must be in (0, 10000], got "
-                        << FLAGS_star_exposure_ms);
+    LIMBNAV_REQUIRE(
+        FLAGS_star_exposure_ms > 0.0 && FLAGS_star_exposure_ms <= 10000.0,
+        "--star_exposure_ms: must be in (0, 10000], got "
+            << FLAGS_star_exposure_ms);
     scenario.imaging.star_frames.exposure_s = 1e-3 * FLAGS_star_exposure_ms;
   }
   LIMBNAV_REQUIRE(FLAGS_star_frames >= -1,

@@ -184,7 +184,8 @@ TEST_F(RenderedFrames, StarFramesAddFilesAndChangeNone) {
     // true mounting is the scenario's).
     const Eigen::Quaterniond true_body =
         scenario.cam_from_body.conjugate() * truth[i].cam_from_j2000;
-    const double error = knowledge[i].body_from_j2000.angularDistance(true_body);
+    const double error =
+        knowledge[i].body_from_j2000.angularDistance(true_body);
     EXPECT_GT(error, 0.0);
     EXPECT_LT(error, 6.0 * total_arcsec * arcsec);
     // The pointing is the limb frame's rotated by 40 deg.
@@ -193,16 +194,18 @@ TEST_F(RenderedFrames, StarFramesAddFilesAndChangeNone) {
                 40.0 * M_PI / 180.0,
                 1e-9);
     const std::string name = i == 0 ? "0000" : "0864";
-    const cv::Mat image = ReadPng16(dir2 / "images" / "stars" / (name + ".png"));
+    const cv::Mat image =
+        ReadPng16(dir2 / "images" / "stars" / (name + ".png"));
     // No Moon: nothing saturated beyond a few bright stars' cores.
     int saturated = 0;
     for (int r = 0; r < image.rows; ++r)
       for (int c = 0; c < image.cols; ++c)
-        saturated += image.at<uint16_t>(r, c) >= scenario.imaging.sensor.MaxDn();
+        saturated +=
+            image.at<uint16_t>(r, c) >= scenario.imaging.sensor.MaxDn();
     EXPECT_LT(saturated, 200);
     EXPECT_GT(truth[i].stars_drawn, 10);
-    const auto segments = ReadSegmentsCsv(
-        dir2 / "str" / "stars" / (name + ".segments.csv"));
+    const auto segments =
+        ReadSegmentsCsv(dir2 / "str" / "stars" / (name + ".segments.csv"));
     ASSERT_EQ(segments.count(knowledge[i].frame), 1u);
     EXPECT_GT(segments.at(knowledge[i].frame).segments.size(), 10u);
   }

@@ -732,10 +732,10 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
     for (size_t j = 0; j < star_frames.size(); ++j) {
       const BatchStarFrame& f = star_frames[j];
       LIMBNAV_REQUIRE(f.uv_px.size() == f.dir_j2000.size(),
-                      "batch: star frame " << f.frame << " has "
-                                           << f.uv_px.size() << " centroids and "
-                                           << f.dir_j2000.size()
-                                           << " directions");
+                      "batch: star frame "
+                          << f.frame << " has " << f.uv_px.size()
+                          << " centroids and " << f.dir_j2000.size()
+                          << " directions");
       if (f.uv_px.empty()) continue;
       const Eigen::Matrix3d body_from_j2000 =
           f.body_from_j2000.normalized().toRotationMatrix();

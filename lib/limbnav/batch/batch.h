@@ -57,8 +57,8 @@ struct BatchFrame {
 struct BatchStarFrame {
   int frame = 0;
   Eigen::Quaterniond body_from_j2000 = Eigen::Quaterniond::Identity();
-  std::vector<Eigen::Vector2d> uv_px;        // distorted centroids
-  std::vector<Eigen::Vector3d> dir_j2000;    // catalogue directions, unit
+  std::vector<Eigen::Vector2d> uv_px;      // distorted centroids
+  std::vector<Eigen::Vector3d> dir_j2000;  // catalogue directions, unit
 };
 
 enum class BatchParameterMode {

@@ -13,8 +13,8 @@
 #include "limbnav/io/oem.h"
 #include "limbnav/io/star_frames_csv.h"
 #include "limbnav/opnav/locate.h"
-#include "limbnav/util/error.h"
 #include "limbnav/str/str_io.h"
+#include "limbnav/util/error.h"
 #include "limbnav/util/file.h"
 
 namespace limbnav {
@@ -247,8 +247,7 @@ std::string BatchJson(const BatchResult& r,
   o << "  \"star_frames_used\": " << r.star_frames_used << ",\n";
   o << "  \"star_sigma_px\": " << Num(options.star_sigma_px) << ",\n";
   o << "  \"star_weighted_rms\": " << Num(r.star_weighted_rms) << ",\n";
-  o << "  \"star_residual_rms_px\": " << Num(r.star_residual_rms_px)
-    << ",\n";
+  o << "  \"star_residual_rms_px\": " << Num(r.star_residual_rms_px) << ",\n";
   o << "  \"wall_s\": " << Num(r.wall_s) << "\n";
   o << "}\n";
   return o.str();
@@ -358,11 +357,12 @@ std::vector<BatchStarFrame> LoadBatchStarFrames(
   s.frames = static_cast<int>(knowledge.size());
   std::vector<BatchStarFrame> out;
   for (const StarFrameKnowledge& k : knowledge) {
-    const fs::path file = segments_dir / (FrameFileStem(k.frame) + ".segments.csv");
+    const fs::path file =
+        segments_dir / (FrameFileStem(k.frame) + ".segments.csv");
     LIMBNAV_REQUIRE(fs::exists(file),
                     star_frames_csv.string()
-                        << ": star frame " << k.frame << " has no segments file "
-                        << file.string());
+                        << ": star frame " << k.frame
+                        << " has no segments file " << file.string());
     const SegmentFrames segments = ReadSegmentsCsv(file);
     BatchStarFrame f;
     f.frame = k.frame;

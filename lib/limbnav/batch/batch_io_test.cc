@@ -6,6 +6,9 @@
 #include <filesystem>
 
 #include "limbnav/astro/time.h"
+#include "limbnav/io/star_frames_csv.h"
+#include "limbnav/str/str_io.h"
+#include "limbnav/util/data_paths.h"
 #include "limbnav/util/error.h"
 #include "limbnav/util/file.h"
 
@@ -115,6 +118,96 @@ TEST(BatchIo, JsonHasTheContractFields) {
                             "\"wall_s\""}) {
     EXPECT_NE(json.find(field), std::string::npos) << field << "\n" << json;
   }
+}
+
+TEST(BatchIo, JsonCountsTheStars) {
+  BatchResult r;
+  r.stars_used = 42;
+  r.star_frames_used = 3;
+  const std::string json = BatchJson(r, BatchOptions{}, BatchTruthReport{});
+  EXPECT_NE(json.find("\"stars_used\": 42"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"star_frames_used\": 3"), std::string::npos);
+}
+
+// A star frame whose segments hold one synthetic star where the catalogue
+// puts an isolated star: it is found and identified, with that star's
+// direction; a star frame without its segments file is refused by name.
+TEST(BatchIo, StarFramesAreMeasuredAndIdentified) {
+  const fs::path dir = fs::temp_directory_path() / "limbnav_batch_io_stars";
+  fs::remove_all(dir);
+  fs::create_directories(dir / "str" / "stars");
+  const StarCatalog catalog =
+      ReadBsc5Catalog(DatasetsDir() / "stars" / "bsc5.dat");
+  SensorCalibration calibration;
+  calibration.camera = CameraModel::FromFov(1024, 1024, 20.0 * M_PI / 180.0);
+  calibration.cam_from_body = Eigen::Quaterniond(
+      Eigen::AngleAxisd(0.2, Eigen::Vector3d(0.0, 1.0, 0.0)));
+  StarFrameKnowledge k;
+  k.frame = 24;
+  k.epoch_utc = "2024-05-28T10:08:00.000Z";
+  k.body_from_j2000 = Eigen::Quaterniond(
+      Eigen::AngleAxisd(2.0, Eigen::Vector3d(1.0, 0.5, -0.2).normalized()));
+  k.cam_from_body = calibration.cam_from_body;
+  k.exposure_s = 0.2;
+  WriteStarFramesCsv(dir / "star_frames.csv", {k});
+  const Eigen::Matrix3d cam_from_j2000 =
+      (calibration.cam_from_body * k.body_from_j2000).toRotationMatrix();
+  const auto predicted =
+      PredictStars(catalog, cam_from_j2000, calibration.camera, 20.0);
+  int chosen = -1;
+  for (size_t i = 0; i < predicted.size() && chosen < 0; ++i) {
+    if (!calibration.camera.InDetector(predicted[i].second, 30.0)) continue;
+    bool alone = true;
+    for (size_t j = 0; j < predicted.size(); ++j) {
+      if (j != i && (predicted[j].second - predicted[i].second).norm() < 20.0)
+        alone = false;
+    }
+    if (alone) chosen = static_cast<int>(i);
+  }
+  ASSERT_GE(chosen, 0);
+  // A 3 x 3 star at the nearest pixel of the prediction, 500 DN above the
+  // background (bias 100 DN + 500 e-/s x 0.2 s / 20 e-/DN).
+  const int uc = static_cast<int>(std::lround(predicted[chosen].second.x()));
+  const int vc = static_cast<int>(std::lround(predicted[chosen].second.y()));
+  SegmentSet set;
+  for (int r = vc - 1; r <= vc + 1; ++r) {
+    set.segments.push_back({r, uc - 1, 3, 3 * (105.0 + 500.0)});
+  }
+  WriteSegmentsCsv(dir / "str" / "stars" / "0024.segments.csv",
+                   SegmentFrames{{24, set}},
+                   true);
+  StarInputSummary summary;
+  const auto frames = LoadBatchStarFrames(dir / "star_frames.csv",
+                                          dir / "str" / "stars",
+                                          calibration,
+                                          catalog,
+                                          StarIdentificationOptions{},
+                                          &summary);
+  ASSERT_EQ(frames.size(), 1u);
+  EXPECT_EQ(summary.frames, 1);
+  EXPECT_EQ(summary.centroids, 1);
+  EXPECT_EQ(summary.identified, 1);
+  ASSERT_EQ(frames[0].uv_px.size(), 1u);
+  EXPECT_NEAR(frames[0].uv_px[0].x(), uc, 1e-12);
+  EXPECT_NEAR(frames[0].uv_px[0].y(), vc, 1e-12);
+  EXPECT_LT((frames[0].dir_j2000[0] -
+             catalog.stars[predicted[chosen].first].dir_j2000)
+                .norm(),
+            1e-15);
+  fs::remove(dir / "str" / "stars" / "0024.segments.csv");
+  try {
+    LoadBatchStarFrames(dir / "star_frames.csv",
+                        dir / "str" / "stars",
+                        calibration,
+                        catalog,
+                        StarIdentificationOptions{});
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("0024.segments.csv"),
+              std::string::npos)
+        << e.what();
+  }
+  fs::remove_all(dir);
 }
 
 }  // namespace

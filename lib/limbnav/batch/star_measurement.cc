@@ -34,8 +34,8 @@ std::vector<StarCentroid> StarCentroids(const SegmentSet& set,
     const int row = s[i].row;
     int j = i;
     while (j < n && s[j].row == row) ++j;
-    const bool prev_adjacent = prev_end > prev_begin &&
-                               s[prev_begin].row == row - 1;
+    const bool prev_adjacent =
+        prev_end > prev_begin && s[prev_begin].row == row - 1;
     if (prev_adjacent) {
       for (int a = i; a < j; ++a) {
         for (int b = prev_begin; b < prev_end; ++b) {
@@ -116,12 +116,11 @@ std::vector<std::pair<int, Eigen::Vector2d>> PredictStars(
   return out;
 }
 
-std::vector<StarMatch> IdentifyStars(
-    const std::vector<StarCentroid>& centroids,
-    const StarCatalog& catalog,
-    const Eigen::Matrix3d& cam_from_j2000,
-    const CameraModel& camera,
-    const StarIdentificationOptions& options) {
+std::vector<StarMatch> IdentifyStars(const std::vector<StarCentroid>& centroids,
+                                     const StarCatalog& catalog,
+                                     const Eigen::Matrix3d& cam_from_j2000,
+                                     const CameraModel& camera,
+                                     const StarIdentificationOptions& options) {
   const auto predicted =
       PredictStars(catalog, cam_from_j2000, camera, options.ambiguity_px);
   std::vector<StarMatch> matches;

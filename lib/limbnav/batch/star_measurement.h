@@ -10,9 +10,9 @@
 //   u = sum_i w_i (col_start_i + (length_i - 1) / 2) / sum_i w_i,
 // with w_i = sum_i - length_i background_dn (the segment's signal above
 // the background: the detector bias plus the mean dark signal of the
-// exposure, from the calibration file) when the segments carry sums, else w_i = length_i. So
-// the row coordinate is intensity weighted, while within a row the STR's
-// segments give no pixel values and the column of a segment is its
+// exposure, from the calibration file) when the segments carry sums, else w_i =
+// length_i. So the row coordinate is intensity weighted, while within a row the
+// STR's segments give no pixel values and the column of a segment is its
 // geometric midpoint. For a star symmetric about its centre both are
 // exact when the centre is on a pixel centre or a pixel boundary; between
 // them the column midpoint is quantised (errors up to 0.5 px per row,
@@ -49,7 +49,7 @@ struct StarCentroid {
 
 struct StarCentroidOptions {
   double background_dn = 0.0;  // bias + mean dark signal [DN]
-  int width_px = 1024;   // detector size, for the border test
+  int width_px = 1024;         // detector size, for the border test
   int height_px = 1024;
 };
 
@@ -80,12 +80,11 @@ std::vector<std::pair<int, Eigen::Vector2d>> PredictStars(
     const CameraModel& camera,
     double margin_px);
 
-std::vector<StarMatch> IdentifyStars(
-    const std::vector<StarCentroid>& centroids,
-    const StarCatalog& catalog,
-    const Eigen::Matrix3d& cam_from_j2000,
-    const CameraModel& camera,
-    const StarIdentificationOptions& options);
+std::vector<StarMatch> IdentifyStars(const std::vector<StarCentroid>& centroids,
+                                     const StarCatalog& catalog,
+                                     const Eigen::Matrix3d& cam_from_j2000,
+                                     const CameraModel& camera,
+                                     const StarIdentificationOptions& options);
 
 }  // namespace limbnav
 

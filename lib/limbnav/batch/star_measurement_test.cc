@@ -14,9 +14,11 @@ constexpr double kArcsec = M_PI / 180.0 / 3600.0;
 
 // Electrons of a pixel-integrated Gaussian of sigma s centred at (u0, v0)
 // in pixel (c, r) (pixel centres at integers), times `total`.
-double PixelGaussian(double total, double u0, double v0, double s, int c,
-                     int r) {
-  const auto cdf = [&](double x) { return 0.5 * std::erfc(-x / (std::sqrt(2.0) * s)); };
+double PixelGaussian(
+    double total, double u0, double v0, double s, int c, int r) {
+  const auto cdf = [&](double x) {
+    return 0.5 * std::erfc(-x / (std::sqrt(2.0) * s));
+  };
   return total * (cdf(c + 0.5 - u0) - cdf(c - 0.5 - u0)) *
          (cdf(r + 0.5 - v0) - cdf(r - 0.5 - v0));
 }
@@ -24,8 +26,13 @@ double PixelGaussian(double total, double u0, double v0, double s, int c,
 // Segments of a star over a bias of bias_dn: the pixels of the
 // (2 half + 1)^2 stamp around the star whose value exceeds threshold_dn
 // (threshold below the bias: the whole stamp).
-SegmentSet StarSegments(double u0, double v0, double sigma, double total,
-                        double bias_dn, double threshold_dn, int half,
+SegmentSet StarSegments(double u0,
+                        double v0,
+                        double sigma,
+                        double total,
+                        double bias_dn,
+                        double threshold_dn,
+                        int half,
                         bool with_sum) {
   SegmentSet set;
   const int uc = static_cast<int>(std::lround(u0));
@@ -105,9 +112,9 @@ TEST(StarCentroids, BlobsAreEightConnected) {
   set.segments.push_back({10, 20, 3, 30.0});
   set.segments.push_back({10, 40, 2, 20.0});  // blob B, row 10
   set.segments.push_back({11, 23, 1, 10.0});
-  set.segments.push_back({12, 43, 1, 10.0});  // not touching B (row 11 gap)
+  set.segments.push_back({12, 43, 1, 10.0});   // not touching B (row 11 gap)
   set.segments.push_back({1023, 5, 2, 20.0});  // on the border
-  StarCentroidOptions options;  // bias 0
+  StarCentroidOptions options;                 // bias 0
   const auto c = StarCentroids(set, options);
   ASSERT_EQ(c.size(), 4u);
   // A: w = 30 at row 10, u 21; w = 10 at row 11, u 23.
@@ -134,18 +141,21 @@ TEST(IdentifyStars, SyntheticFieldWithAKnownRotation) {
   // centroids (0.1 px noise); identified with an attitude knowledge 20
   // arcsec off: every identification is the star that made the centroid,
   // and all isolated stars are found.
-  const StarCatalog catalog = ReadBsc5Catalog(DatasetsDir() / "stars" / "bsc5.dat");
+  const StarCatalog catalog =
+      ReadBsc5Catalog(DatasetsDir() / "stars" / "bsc5.dat");
   const CameraModel camera = TestCamera();
   std::mt19937_64 rng(7);
   std::normal_distribution<double> noise(0.0, 0.1);
   int total_matches = 0;
   for (int trial = 0; trial < 6; ++trial) {
     const Eigen::Matrix3d truth =
-        Eigen::AngleAxisd(0.9 * trial + 0.3,
-                          Eigen::Vector3d(1.0, 0.4 * trial - 1.0, 0.7).normalized())
+        Eigen::AngleAxisd(
+            0.9 * trial + 0.3,
+            Eigen::Vector3d(1.0, 0.4 * trial - 1.0, 0.7).normalized())
             .toRotationMatrix();
     const Eigen::Matrix3d knowledge =
-        Eigen::AngleAxisd(20.0 * kArcsec, Eigen::Vector3d(0.3, -0.8, 0.5).normalized())
+        Eigen::AngleAxisd(20.0 * kArcsec,
+                          Eigen::Vector3d(0.3, -0.8, 0.5).normalized())
             .toRotationMatrix() *
         truth;
     const auto predicted = PredictStars(catalog, truth, camera, 0.0);
@@ -188,7 +198,8 @@ TEST(IdentifyStars, SyntheticFieldWithAKnownRotation) {
 }
 
 TEST(IdentifyStars, AmbiguousAndDuplicatedCentroidsAreRejected) {
-  const StarCatalog catalog = ReadBsc5Catalog(DatasetsDir() / "stars" / "bsc5.dat");
+  const StarCatalog catalog =
+      ReadBsc5Catalog(DatasetsDir() / "stars" / "bsc5.dat");
   const CameraModel camera = TestCamera();
   const Eigen::Matrix3d attitude =
       Eigen::AngleAxisd(1.1, Eigen::Vector3d(0.2, 1.0, -0.3).normalized())
@@ -219,12 +230,14 @@ TEST(IdentifyStars, AmbiguousAndDuplicatedCentroidsAreRejected) {
   StarCentroid d = c;
   c.uv_px = uv + Eigen::Vector2d(1.0, 0.0);
   d.uv_px = uv + Eigen::Vector2d(-1.0, 0.0);
-  EXPECT_TRUE(IdentifyStars({c, d}, catalog, attitude, camera, options).empty());
+  EXPECT_TRUE(
+      IdentifyStars({c, d}, catalog, attitude, camera, options).empty());
   // Another catalogue star within the ambiguity radius: rejected. With a
   // radius just beyond the distance to the chosen star's nearest
   // neighbour (at least 30 px) it is, just below it is not.
   double nearest = 1e9;
-  for (const auto& [index, other] : PredictStars(catalog, attitude, camera, 300.0)) {
+  for (const auto& [index, other] :
+       PredictStars(catalog, attitude, camera, 300.0)) {
     if (index != predicted[chosen].first)
       nearest = std::min(nearest, (other - uv).norm());
   }

@@ -24,7 +24,7 @@
 namespace limbnav {
 
 struct StarObservation {
-  Eigen::Vector2d uv_px = Eigen::Vector2d::Zero();  // measured centroid
+  Eigen::Vector2d uv_px = Eigen::Vector2d::Zero();       // measured centroid
   Eigen::Vector3d dir_j2000 = Eigen::Vector3d::UnitZ();  // catalogue, unit
   Eigen::Matrix3d body_from_j2000 = Eigen::Matrix3d::Identity();  // knowledge
   double sigma_px = 0.1;  // 1 sigma per axis [px]
@@ -68,12 +68,9 @@ class StarDirectionResidual {
   }
 
   static ceres::CostFunction* Create(const StarObservation& observation) {
-    return new ceres::AutoDiffCostFunction<StarDirectionResidual,
-                                           2,
-                                           kIntrinsicsSize,
-                                           4,
-                                           3>(
-        new StarDirectionResidual(observation));
+    return new ceres::
+        AutoDiffCostFunction<StarDirectionResidual, 2, kIntrinsicsSize, 4, 3>(
+            new StarDirectionResidual(observation));
   }
 
   const StarObservation& observation() const { return obs_; }

@@ -9,8 +9,8 @@
 #include "limbnav/astro/star_catalog.h"
 #include "limbnav/batch/batch.h"
 #include "limbnav/batch/limb_residual.h"
-#include "limbnav/batch/synthetic.h"
 #include "limbnav/batch/star_measurement.h"
+#include "limbnav/batch/synthetic.h"
 #include "limbnav/util/data_paths.h"
 
 namespace limbnav {
@@ -19,8 +19,8 @@ namespace {
 constexpr double kArcsec = M_PI / 180.0 / 3600.0;
 
 const StarCatalog& Catalog() {
-  static const StarCatalog* catalog = new StarCatalog(
-      ReadBsc5Catalog(DatasetsDir() / "stars" / "bsc5.dat"));
+  static const StarCatalog* catalog =
+      new StarCatalog(ReadBsc5Catalog(DatasetsDir() / "stars" / "bsc5.dat"));
   return *catalog;
 }
 
@@ -69,12 +69,13 @@ TEST(StarDirectionResidual, AutodiffJacobiansMatchNumericDerivatives) {
   StarObservation obs;
   obs.dir_j2000 = Eigen::Vector3d(0.3, -0.2, 1.0).normalized();
   // The attitude that puts the star about 7 deg off the boresight.
-  obs.body_from_j2000 = mounting.conjugate().toRotationMatrix() *
-                        Eigen::AngleAxisd(0.12, Eigen::Vector3d(0.5, 1, 0).normalized())
-                            .toRotationMatrix() *
-                        Eigen::Quaterniond::FromTwoVectors(
-                            obs.dir_j2000, Eigen::Vector3d::UnitZ())
-                            .toRotationMatrix();
+  obs.body_from_j2000 =
+      mounting.conjugate().toRotationMatrix() *
+      Eigen::AngleAxisd(0.12, Eigen::Vector3d(0.5, 1, 0).normalized())
+          .toRotationMatrix() *
+      Eigen::Quaterniond::FromTwoVectors(obs.dir_j2000,
+                                         Eigen::Vector3d::UnitZ())
+          .toRotationMatrix();
   obs.uv_px = Eigen::Vector2d(700.0, 300.0);
   obs.sigma_px = 0.15;
   std::unique_ptr<ceres::CostFunction> cost(StarDirectionResidual::Create(obs));
@@ -111,11 +112,12 @@ TEST(StarDirectionResidual, AutodiffJacobiansMatchNumericDerivatives) {
 
 // Synthetic star frames: BSC stars brighter than V = 6 projected with the
 // true camera (CameraModel::Project) at random attitudes.
-std::vector<BatchStarFrame> SyntheticStarFrames(const CameraModel& camera,
-                                                const Eigen::Quaterniond& mounting,
-                                                int frames,
-                                                double noise_px,
-                                                uint64_t seed) {
+std::vector<BatchStarFrame> SyntheticStarFrames(
+    const CameraModel& camera,
+    const Eigen::Quaterniond& mounting,
+    int frames,
+    double noise_px,
+    uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<double> normal(0.0, 1.0);
   std::vector<BatchStarFrame> out;
@@ -123,15 +125,15 @@ std::vector<BatchStarFrame> SyntheticStarFrames(const CameraModel& camera,
     BatchStarFrame f;
     f.frame = 12 * k;
     const Eigen::Vector3d axis(normal(rng), normal(rng), normal(rng));
-    f.body_from_j2000 = Eigen::Quaterniond(
-        Eigen::AngleAxisd(M_PI * std::abs(std::fmod(normal(rng), 1.0)),
-                          axis.normalized()));
+    f.body_from_j2000 = Eigen::Quaterniond(Eigen::AngleAxisd(
+        M_PI * std::abs(std::fmod(normal(rng), 1.0)), axis.normalized()));
     const Eigen::Matrix3d cam_from_j2000 =
         (mounting * f.body_from_j2000).toRotationMatrix();
     for (const auto& [index, uv] :
          PredictStars(Catalog(), cam_from_j2000, camera, -3.0)) {
       if (Catalog().stars[index].vmag > 6.0) continue;
-      f.uv_px.push_back(uv + noise_px * Eigen::Vector2d(normal(rng), normal(rng)));
+      f.uv_px.push_back(uv +
+                        noise_px * Eigen::Vector2d(normal(rng), normal(rng)));
       f.dir_j2000.push_back(Catalog().stars[index].dir_j2000);
     }
     out.push_back(f);
@@ -155,8 +157,8 @@ TEST(StarDirectionResidual, StarsAloneRecoverFocalLengthAndDistortion) {
   initial.k1 *= 1.05;
   auto intrinsics = ToIntrinsics(initial);
   const Eigen::Quaterniond q0 =
-      Eigen::Quaterniond(Eigen::AngleAxisd(141 * kArcsec,
-                                           Eigen::Vector3d(1, -0.8, 0.6).normalized())) *
+      Eigen::Quaterniond(Eigen::AngleAxisd(
+          141 * kArcsec, Eigen::Vector3d(1, -0.8, 0.6).normalized())) *
       mounting;
   double q[4] = {q0.x(), q0.y(), q0.z(), q0.w()};
   std::vector<std::array<double, 3>> dtheta(frames.size(), {0.0, 0.0, 0.0});
@@ -169,16 +171,21 @@ TEST(StarDirectionResidual, StarsAloneRecoverFocalLengthAndDistortion) {
       obs.dir_j2000 = frames[k].dir_j2000[i];
       obs.body_from_j2000 = frames[k].body_from_j2000.toRotationMatrix();
       obs.sigma_px = 0.1;
-      problem.AddResidualBlock(StarDirectionResidual::Create(obs), nullptr,
-                               intrinsics.data(), q, dtheta[k].data());
+      problem.AddResidualBlock(StarDirectionResidual::Create(obs),
+                               nullptr,
+                               intrinsics.data(),
+                               q,
+                               dtheta[k].data());
       ++stars;
     }
     problem.AddResidualBlock(
         BlockPrior<3>::Create(Eigen::Vector3d::Zero(),
                               Eigen::Vector3d::Constant(10 * kArcsec)),
-        nullptr, dtheta[k].data());
+        nullptr,
+        dtheta[k].data());
   }
   ASSERT_GT(stars, 300);
+  RecordProperty("stars", stars);
   problem.SetManifold(q, new ceres::EigenQuaternionManifold);
   // k2, k3, p1, p2 held.
   problem.SetManifold(intrinsics.data(),
@@ -196,7 +203,9 @@ TEST(StarDirectionResidual, StarsAloneRecoverFocalLengthAndDistortion) {
   EXPECT_NEAR(intrinsics[kIntrinsicFy], t[kIntrinsicFy], 1e-6);
   EXPECT_NEAR(intrinsics[kIntrinsicCx], t[kIntrinsicCx], 1e-5);
   EXPECT_NEAR(intrinsics[kIntrinsicCy], t[kIntrinsicCy], 1e-5);
-  EXPECT_NEAR(intrinsics[kIntrinsicK1], t[kIntrinsicK1], 1e-6 * std::abs(t[kIntrinsicK1]));
+  EXPECT_NEAR(intrinsics[kIntrinsicK1],
+              t[kIntrinsicK1],
+              1e-6 * std::abs(t[kIntrinsicK1]));
   const Eigen::Quaterniond q_est(q[3], q[0], q[1], q[2]);
   EXPECT_LT(q_est.angularDistance(mounting) / kArcsec, 1e-3);
 }
@@ -211,7 +220,8 @@ TEST(StarDirectionResidual, BatchWithStarFramesIsConsistentAndSharper) {
   o.points_per_frame = 30;
   o.noise_px = 0.2;
   o.seed = 11;
-  const SyntheticArc arc = MakeSyntheticArc(o, SyntheticDistortedCamera(), Mounting());
+  const SyntheticArc arc =
+      MakeSyntheticArc(o, SyntheticDistortedCamera(), Mounting());
   SensorCalibration preflight;
   preflight.source = "manual";
   preflight.camera = arc.camera;
@@ -220,8 +230,8 @@ TEST(StarDirectionResidual, BatchWithStarFramesIsConsistentAndSharper) {
   preflight.camera.cx_px += 0.5;
   preflight.camera.cy_px -= 0.4;
   preflight.cam_from_body =
-      Eigen::Quaterniond(Eigen::AngleAxisd(120 * kArcsec,
-                                           Eigen::Vector3d(1, -0.8, 0.6).normalized())) *
+      Eigen::Quaterniond(Eigen::AngleAxisd(
+          120 * kArcsec, Eigen::Vector3d(1, -0.8, 0.6).normalized())) *
       arc.cam_from_body;
   preflight.moon.shape = "sphere";
   const double star_noise_px = 0.15;

@@ -11,18 +11,27 @@ namespace limbnav {
 namespace {
 
 const std::vector<std::string>& KnowledgeColumns() {
-  static const std::vector<std::string> columns = {
-      "frame",               "epoch_utc",           "t_s",
-      "q_body_from_j2000_w", "q_body_from_j2000_x", "q_body_from_j2000_y",
-      "q_body_from_j2000_z", "q_cam_from_body_w",   "q_cam_from_body_x",
-      "q_cam_from_body_y",   "q_cam_from_body_z",   "exposure_s"};
+  static const std::vector<std::string> columns = {"frame",
+                                                   "epoch_utc",
+                                                   "t_s",
+                                                   "q_body_from_j2000_w",
+                                                   "q_body_from_j2000_x",
+                                                   "q_body_from_j2000_y",
+                                                   "q_body_from_j2000_z",
+                                                   "q_cam_from_body_w",
+                                                   "q_cam_from_body_x",
+                                                   "q_cam_from_body_y",
+                                                   "q_cam_from_body_z",
+                                                   "exposure_s"};
   return columns;
 }
 
 const std::vector<std::string>& TruthColumns() {
-  static const std::vector<std::string> columns = {
-      "true_q_cam_from_j2000_w", "true_q_cam_from_j2000_x",
-      "true_q_cam_from_j2000_y", "true_q_cam_from_j2000_z", "stars_drawn"};
+  static const std::vector<std::string> columns = {"true_q_cam_from_j2000_w",
+                                                   "true_q_cam_from_j2000_x",
+                                                   "true_q_cam_from_j2000_y",
+                                                   "true_q_cam_from_j2000_z",
+                                                   "stars_drawn"};
   return columns;
 }
 
@@ -113,9 +122,9 @@ std::vector<StarFrameTruth> ReadStarFrameTruth(
     const std::filesystem::path& path) {
   const CsvTable table = CsvTable::Load(path);
   for (const auto& column : TruthColumns()) {
-    LIMBNAV_REQUIRE(table.HasColumn(column),
-                    path.string() << ": no truth column " << column
-                                  << " (recorded data)");
+    LIMBNAV_REQUIRE(
+        table.HasColumn(column),
+        path.string() << ": no truth column " << column << " (recorded data)");
   }
   std::vector<StarFrameTruth> truth;
   for (int row = 0; row < table.num_rows(); ++row) {

@@ -45,8 +45,9 @@ TEST(StarFramesCsv, RoundTripKeepsKnowledgeAndTruthApart) {
     EXPECT_DOUBLE_EQ(read[i].t_s, frames[i].t_s);
     EXPECT_DOUBLE_EQ(read[i].exposure_s, 0.2);
     // The same rotation (the file stores w >= 0).
-    EXPECT_LT(read[i].body_from_j2000.angularDistance(frames[i].body_from_j2000),
-              1e-12);
+    EXPECT_LT(
+        read[i].body_from_j2000.angularDistance(frames[i].body_from_j2000),
+        1e-12);
     EXPECT_LT(read[i].cam_from_body.angularDistance(frames[i].cam_from_body),
               1e-12);
   }
@@ -54,8 +55,9 @@ TEST(StarFramesCsv, RoundTripKeepsKnowledgeAndTruthApart) {
   ASSERT_EQ(read_truth.size(), 2u);
   EXPECT_EQ(read_truth[0].stars_drawn, 57);
   EXPECT_EQ(read_truth[1].frame, 12);
-  EXPECT_LT(read_truth[0].cam_from_j2000.angularDistance(truth[0].cam_from_j2000),
-            1e-12);
+  EXPECT_LT(
+      read_truth[0].cam_from_j2000.angularDistance(truth[0].cam_from_j2000),
+      1e-12);
   // Without truth: the knowledge reads, the truth reader refuses.
   WriteStarFramesCsv(path, frames);
   EXPECT_EQ(ReadStarFrameKnowledge(path).size(), 2u);

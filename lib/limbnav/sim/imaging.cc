@@ -10,11 +10,11 @@
 
 #include "glog/logging.h"
 #include "limbnav/astro/ephemeris.h"
+#include "limbnav/astro/star_catalog.h"
 #include "limbnav/io/csv.h"
 #include "limbnav/io/png_io.h"
 #include "limbnav/io/yaml_reader.h"
 #include "limbnav/moon/moon_orientation.h"
-#include "limbnav/astro/star_catalog.h"
 #include "limbnav/sim/scenario.h"
 #include "limbnav/str/str_io.h"
 #include "limbnav/util/error.h"
@@ -52,8 +52,8 @@ int StarFrameThresholdDn(const StarFrameSpec& spec,
   const double sigma_e =
       std::sqrt(sensor.read_noise_e * sensor.read_noise_e + dark_e +
                 (sensor.dsnu_rms * dark_e) * (sensor.dsnu_rms * dark_e));
-  return static_cast<int>(
-      std::ceil(sensor.bias_dn + (dark_e + 6.0 * sigma_e) / sensor.gain_e_per_dn));
+  return static_cast<int>(std::ceil(sensor.bias_dn + (dark_e + 6.0 * sigma_e) /
+                                                         sensor.gain_e_per_dn));
 }
 
 void ImagingSpec::Check() const {
@@ -598,15 +598,15 @@ StarFrameImaging DatasetImager::RenderStarFrame(
   r.exposure_s = exposure_s;
   // The Moon is outside the field (simulate checks it); its sphere still
   // hides what is behind it.
-  row.stars = RenderStarField(catalog_,
-                              f.cam_from_j2000,
-                              camera_,
-                              r,
-                              spec_.sensor.psf,
-                              spec_.star_field,
-                              SphereOccluder(f.moon_in_cam_km,
-                                             renderer_->BoundingRadiusKm()),
-                              &optical);
+  row.stars = RenderStarField(
+      catalog_,
+      f.cam_from_j2000,
+      camera_,
+      r,
+      spec_.sensor.psf,
+      spec_.star_field,
+      SphereOccluder(f.moon_in_cam_km, renderer_->BoundingRadiusKm()),
+      &optical);
   cv::Mat dn;
   sensor_.Expose(optical,
                  exposure_s,

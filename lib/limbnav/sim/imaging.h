@@ -19,13 +19,13 @@
 #include <string>
 #include <vector>
 
+#include "limbnav/astro/star_catalog.h"
 #include "limbnav/io/frames_csv.h"
 #include "limbnav/io/image_sets.h"
 #include "limbnav/render/moon_renderer.h"
 #include "limbnav/render/overexposure.h"
 #include "limbnav/render/radiometry.h"
 #include "limbnav/render/sensor.h"
-#include "limbnav/astro/star_catalog.h"
 #include "limbnav/render/star_field.h"
 #include "limbnav/str/segments.h"
 #include "limbnav/util/data_paths.h"
@@ -132,7 +132,8 @@ struct FrameImaging {
 // DSNU), rounded up: 120 DN for the default detector at 200 ms (100 DN +
 // 5 DN of dark + 6 x 2.6 DN). At 6 sigma a 1024 x 1024 frame has ~1e-3
 // noise pixels above it.
-int StarFrameThresholdDn(const StarFrameSpec& spec, const SensorOptions& sensor);
+int StarFrameThresholdDn(const StarFrameSpec& spec,
+                         const SensorOptions& sensor);
 
 struct StarFrameRender {
   int frame = 0;

@@ -160,20 +160,20 @@ SimulatedStarFrames BuildStarFrames(const Scenario& scenario,
   // A seed of their own: the limb frames' errors stay what they were.
   constexpr uint64_t kStarFrameSalt = 0x73746172ULL;  // "star"
   const std::vector<Eigen::Vector3d> errors =
-      ideal ? std::vector<Eigen::Vector3d>(epochs.size(),
-                                           Eigen::Vector3d::Zero())
-            : AttitudeKnowledgeErrors(
-                  scenario.knowledge.uncertainty.attitude,
-                  t_s,
-                  DeriveSeed(scenario.knowledge.seed, 0, kStarFrameSalt));
-  const Eigen::Quaterniond offset(
-      Eigen::AngleAxisd(spec.offset_deg * M_PI / 180.0, Eigen::Vector3d::UnitX()));
+      ideal
+          ? std::vector<Eigen::Vector3d>(epochs.size(), Eigen::Vector3d::Zero())
+          : AttitudeKnowledgeErrors(
+                scenario.knowledge.uncertainty.attitude,
+                t_s,
+                DeriveSeed(scenario.knowledge.seed, 0, kStarFrameSalt));
+  const Eigen::Quaterniond offset(Eigen::AngleAxisd(
+      spec.offset_deg * M_PI / 180.0, Eigen::Vector3d::UnitX()));
   // The Moon must be outside the field: its centre farther from the
   // boresight than the half-diagonal of the field plus its angular radius.
   const CameraModel& camera = scenario.camera;
-  const double half_diagonal_rad = std::atan(
-      std::hypot(0.5 * camera.width_px / camera.fx_px,
-                 0.5 * camera.height_px / camera.fy_px));
+  const double half_diagonal_rad =
+      std::atan(std::hypot(0.5 * camera.width_px / camera.fx_px,
+                           0.5 * camera.height_px / camera.fy_px));
   for (std::size_t i = 0; i < epochs.size(); ++i) {
     const int k = epochs[i];
     const FrameTruth& t = frames.truth[k];
@@ -181,8 +181,8 @@ SimulatedStarFrames BuildStarFrames(const Scenario& scenario,
         (offset * t.cam_from_j2000).normalized();
     const Eigen::Vector3d moon_in_cam_km =
         cam_from_j2000 * (t.r_moon_j2000_km - t.r_sc_j2000_km);
-    const double moon_angle_rad = std::acos(
-        std::clamp(moon_in_cam_km.normalized().z(), -1.0, 1.0));
+    const double moon_angle_rad =
+        std::acos(std::clamp(moon_in_cam_km.normalized().z(), -1.0, 1.0));
     LIMBNAV_REQUIRE(
         moon_angle_rad >
             half_diagonal_rad +
@@ -262,8 +262,8 @@ SimulateSummary RunSimulate(const Scenario& scenario,
       WriteStarFramesCsv(staging.path() / "star_frames.csv",
                          star_frames.knowledge,
                          star_frames.truth);
-      WriteStarsTruthCsv(staging.path() / "images" / "stars" / "stars_truth.csv",
-                         star_rows);
+      WriteStarsTruthCsv(
+          staging.path() / "images" / "stars" / "stars_truth.csv", star_rows);
       summary.star_frames = static_cast<int>(star_rows.size());
     }
     if (options.exposure_sweep) {
