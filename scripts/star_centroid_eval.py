@@ -8,7 +8,8 @@ segments.csv, images/stars/NNNN.png, images/stars/stars_truth.csv):
 
 1. segment centroids as lib/limbnav/batch/star_measurement.h computes them
    (8-connected blobs, rows weighted by the segment sums above the
-   background, columns by segment midpoints), blobs of at least 3 pixels,
+   background, columns by segment midpoints), blobs of at least 3 pixels
+   not touching the detector border,
    matched to the true star position within 2 px when no other drawn star
    is within 10 px;
 2. image centroids of the same isolated stars brighter than V = 6: first
@@ -89,6 +90,10 @@ def main():
         for b in blobs.values():
             w = np.array([s[3] - s[2] * background for s in b])
             if w.sum() <= 0 or sum(s[2] for s in b) < 3:
+                continue
+            # As the batch: blobs touching the detector border are not used.
+            if any(s[0] in (0, 1023) or s[1] == 0 or s[1] + s[2] - 1 == 1023
+                   for s in b):
                 continue
             u = sum(wi * (s[1] + 0.5 * (s[2] - 1)) for wi, s in zip(w, b)) / w.sum()
             v = sum(wi * s[0] for wi, s in zip(w, b)) / w.sum()
