@@ -24,15 +24,21 @@ void WritePng16(const std::filesystem::path& path,
 
 namespace {
 
-// The size a PNG's IHDR chunk declares (bytes 16-23, big-endian), checked
-// against kMaxPngSidePx; other files are left to the decoder.
+// A PNG's signature and IHDR chunk (bytes 0-7 and 12-15), and the size it
+// declares (bytes 16-23, big-endian) against kMaxPngSidePx. Anything else
+// is refused before decoding: cv::imdecode picks its decoder from the
+// content, and some of Debian's (GDCM, for DICOM) abort the process on a
+// malformed file instead of failing (fuzz/ found one: a file with a broken
+// PNG signature and "DICM" inside, tests/fuzz_regressions/png/).
 void CheckPngHeaderSize(const std::string& bytes,
                         const std::filesystem::path& path) {
   static const char kSignature[] = "\x89PNG\r\n\x1a\n";
-  if (bytes.size() < 24 || bytes.compare(0, 8, kSignature, 8) != 0 ||
-      bytes.compare(12, 4, "IHDR") != 0) {
-    return;
-  }
+  LIMBNAV_REQUIRE(bytes.size() >= 24 &&
+                      bytes.compare(0, 8, kSignature, 8) == 0 &&
+                      bytes.compare(12, 4, "IHDR") == 0,
+                  path.string() << ": not a PNG file (no PNG signature and "
+                                   "IHDR header); limbnav reads PNG images "
+                                   "only");
   auto be32 = [&](std::size_t at) {
     uint32_t v = 0;
     for (std::size_t i = 0; i < 4; ++i) {
@@ -55,6 +61,7 @@ cv::Mat ReadPng16(const std::filesystem::path& path) {
   {
     // The header alone first: a huge file is refused without reading it.
     std::ifstream in(path, std::ios::binary);
+    LIMBNAV_REQUIRE(in.good(), path.string() << ": cannot open the image");
     std::string header(24, '\0');
     in.read(header.data(), 24);
     header.resize(
@@ -62,8 +69,9 @@ cv::Mat ReadPng16(const std::filesystem::path& path) {
     CheckPngHeaderSize(header, path);
   }
   const std::string bytes = ReadFileToString(path);
-  // cv::imdecode throws its own assertion on an empty buffer (fuzz/ found it).
-  LIMBNAV_REQUIRE(!bytes.empty(), path.string() << ": empty file, not an image");
+  CheckPngHeaderSize(bytes, path);  // the file may have changed since
+  // The header check above refuses an empty file too, on which
+  // cv::imdecode throws its own assertion (fuzz/ found it).
   const std::vector<uchar> buffer(bytes.begin(), bytes.end());
   cv::Mat image = cv::imdecode(buffer, cv::IMREAD_UNCHANGED);
   LIMBNAV_REQUIRE(!image.empty(), path.string() << ": not a readable image");
