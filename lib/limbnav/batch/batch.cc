@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "limbnav/astro/frames.h"
+#include "limbnav/batch/limb_point_cost.h"
 #include "limbnav/batch/single_shooting.h"
 #include "limbnav/opnav/locate.h"
 #include "limbnav/util/error.h"
@@ -188,7 +189,7 @@ class ShotLimbCost : public ceres::CostFunction {
                const TrajectoryCache* cache,
                int frame_index,
                int num_segments)
-      : inner_(LimbPointPositionResidual::Create(observation)),
+      : inner_(new LimbPointPositionCost(observation)),
         functor_(observation),
         cache_(cache),
         k_(frame_index) {
