@@ -5,19 +5,16 @@
 #include <glog/logging.h>
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
-#include <Eigen/SparseCholesky>
-#include <Eigen/SparseCore>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <map>
 #include <memory>
 #include <sstream>
 
 #include "limbnav/astro/frames.h"
 #include "limbnav/batch/limb_point_cost.h"
+#include "limbnav/batch/marginal_covariance.h"
 #include "limbnav/batch/single_shooting.h"
 #include "limbnav/opnav/locate.h"
 #include "limbnav/util/error.h"
@@ -236,12 +233,12 @@ class ShotLimbCost : public ceres::CostFunction {
       const Eigen::MatrixXd& S = cache_->sensitivity(k_);
       if (jacobians[2] != nullptr) {
         Eigen::Map<Eigen::Matrix<double, 1, 6>> J_x0(jacobians[2]);
-        J_x0 = J_r * S.topLeftCorner(3, 6);
+        J_x0.noalias() = J_r * S.topLeftCorner(3, 6);
       }
       if (jacobians[3] != nullptr) {
         const int na = static_cast<int>(S.cols()) - 6;
         Eigen::Map<Eigen::RowVectorXd> J_a(jacobians[3], na);
-        J_a = J_r * S.topRightCorner(3, na);
+        J_a.noalias() = J_r * S.topRightCorner(3, na);
       }
     }
     return true;
@@ -325,124 +322,6 @@ struct SegmentStep {
     }
     return prior(parameters[0] + 3 * (j - 1), parameters[0] + 3 * j, residual);
   }
-};
-
-// The covariance of the calibration and single-shooting blocks (the
-// "global" blocks) with the per-frame attitude nuisance marginalised:
-// with H = J^T J (J the Jacobian at the solution, tangent space, robust
-// loss applied as ceres::Covariance does) partitioned into global (g)
-// and nuisance (n) parts, the globals' covariance is the inverse of the
-// Schur complement
-//   S = H_gg - H_gn H_nn^-1 H_ng
-// (the marginal of a Gaussian in information form; e.g. Triggs et al.,
-// "Bundle adjustment - a modern synthesis", 2000, sec. 6.1). H_nn is
-// sparse (each frame's white and Gauss-Markov blocks, the latter chained
-// frame to frame) and is factored by a sparse LDL^T; S has the size of the
-// globals (about 56). It replaces a sparse QR of the whole Jacobian
-// (121,197 x 5,246 for the full arc), which took longer than the solve.
-// S is rank deficient (Compute false) when its reciprocal condition
-// number, scaled to unit diagonal, is below kMinReciprocalCondition.
-class MarginalCovariance {
- public:
-  static constexpr double kMinReciprocalCondition = 1e-14;
-
-  bool Compute(ceres::Problem* problem,
-               const std::vector<const double*>& globals,
-               const std::vector<const double*>& nuisance,
-               int threads) {
-    ceres::Problem::EvaluateOptions evaluate;
-    int dim_g = 0;
-    for (const double* b : globals) {
-      offset_[b] = dim_g;
-      const int size = problem->ParameterBlockTangentSize(b);
-      size_[b] = size;
-      dim_g += size;
-      evaluate.parameter_blocks.push_back(const_cast<double*>(b));
-    }
-    int dim_n = 0;
-    for (const double* b : nuisance) {
-      dim_n += problem->ParameterBlockTangentSize(b);
-      evaluate.parameter_blocks.push_back(const_cast<double*>(b));
-    }
-    evaluate.apply_loss_function = true;
-    evaluate.num_threads = threads;
-    ceres::CRSMatrix J;
-    if (!problem->Evaluate(evaluate, nullptr, nullptr, nullptr, &J)) {
-      return false;
-    }
-    CHECK_EQ(J.num_cols, dim_g + dim_n);
-    // H_gg from the rows' global parts (dense), H_ng and H_nn by rows.
-    Eigen::MatrixXd J_g = Eigen::MatrixXd::Zero(J.num_rows, dim_g);
-    Eigen::MatrixXd H_ng = Eigen::MatrixXd::Zero(dim_n, dim_g);
-    std::vector<Eigen::Triplet<double>> triplets;
-    std::vector<std::pair<int, double>> row_n;
-    for (int row = 0; row < J.num_rows; ++row) {
-      row_n.clear();
-      for (int i = J.rows[row]; i < J.rows[row + 1]; ++i) {
-        const int col = J.cols[i];
-        if (col < dim_g) {
-          J_g(row, col) = J.values[i];
-        } else {
-          row_n.emplace_back(col - dim_g, J.values[i]);
-        }
-      }
-      for (const auto& [col, value] : row_n) {
-        for (int i = J.rows[row]; i < J.rows[row + 1]; ++i) {
-          if (J.cols[i] < dim_g) H_ng(col, J.cols[i]) += value * J.values[i];
-        }
-        for (const auto& [col2, value2] : row_n) {
-          if (col2 <= col) triplets.emplace_back(col, col2, value * value2);
-        }
-      }
-    }
-    Eigen::MatrixXd S = Eigen::MatrixXd::Zero(dim_g, dim_g);
-    S.selfadjointView<Eigen::Lower>().rankUpdate(J_g.transpose());
-    if (dim_n > 0) {
-      Eigen::SparseMatrix<double> H_nn(dim_n, dim_n);
-      H_nn.setFromTriplets(triplets.begin(), triplets.end());
-      Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt(
-          H_nn);
-      if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 0.0)) {
-        return false;
-      }
-      const Eigen::MatrixXd Y = ldlt.solve(H_ng);
-      S.triangularView<Eigen::Lower>() -= H_ng.transpose() * Y;
-    }
-    S = S.selfadjointView<Eigen::Lower>();
-    // Inverse by eigen-decomposition at unit diagonal.
-    const Eigen::VectorXd diagonal = S.diagonal();
-    if (!(diagonal.minCoeff() > 0.0)) return false;
-    const Eigen::VectorXd scale = diagonal.cwiseSqrt().cwiseInverse();
-    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(
-        scale.asDiagonal() * S * scale.asDiagonal());
-    if (eigen.info() != Eigen::Success) return false;
-    const Eigen::VectorXd lambda = eigen.eigenvalues();
-    if (!(lambda.minCoeff() >= kMinReciprocalCondition * lambda.maxCoeff())) {
-      return false;
-    }
-    covariance_ = scale.asDiagonal() * eigen.eigenvectors() *
-                  lambda.cwiseInverse().asDiagonal() *
-                  eigen.eigenvectors().transpose() * scale.asDiagonal();
-    return true;
-  }
-
-  // Row-major block of the covariance of two global blocks, tangent space
-  // (for blocks without a manifold also the ambient one).
-  void GetCovarianceBlockInTangentSpace(const double* a,
-                                        const double* b,
-                                        double* block) const {
-    const int oa = offset_.at(a), ob = offset_.at(b);
-    const int na = size_.at(a), nb = size_.at(b);
-    for (int i = 0; i < na; ++i) {
-      for (int j = 0; j < nb; ++j)
-        block[i * nb + j] = covariance_(oa + i, ob + j);
-    }
-  }
-
- private:
-  std::map<const double*, int> offset_;
-  std::map<const double*, int> size_;
-  Eigen::MatrixXd covariance_;
 };
 
 }  // namespace
@@ -1053,7 +932,7 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
     // per-frame attitude nuisance, marginalised by the Schur complement
     // (MarginalCovariance); otherwise the per-frame states are wanted too
     // and ceres::Covariance computes them.
-    MarginalCovariance marginal;
+    internal::MarginalCovariance marginal;
     if (single_shooting) {
       std::vector<const double*> globals = calib_blocks;
       globals.push_back(x0_scaled.data());
@@ -1066,7 +945,7 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
         }
       }
       result.covariance_ok =
-          marginal.Compute(&problem, globals, nuisance, options.threads);
+          marginal.Compute(globals, nuisance, options.threads, &problem);
     } else {
       result.covariance_ok = covariance.Compute(pairs, &problem);
     }
