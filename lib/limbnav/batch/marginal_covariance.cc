@@ -50,32 +50,64 @@ bool MarginalCovariance::Compute(const std::vector<const double*>& globals,
   }
   CHECK_EQ(J.num_cols, dim_g + dim_n);
 
-  // H_gg from the rows' global parts (dense), H_ng and H_nn row by row.
-  Eigen::MatrixXd J_g = Eigen::MatrixXd::Zero(J.num_rows, dim_g);
+  // S starts as H_gg. Consecutive rows with the same nuisance columns (a
+  // frame's points) are gathered into a run and accumulated by dense
+  // products: H_gg += G^T G, H_ng += N^T G, H_nn += N^T N.
+  Eigen::MatrixXd S = Eigen::MatrixXd::Zero(dim_g, dim_g);
   Eigen::MatrixXd H_ng = Eigen::MatrixXd::Zero(dim_n, dim_g);
   std::vector<Eigen::Triplet<double>> triplets;
-  std::vector<std::pair<int, double>> row_n;
+  constexpr int kMaxRun = 256;
+  Eigen::MatrixXd G(kMaxRun, dim_g);
+  Eigen::MatrixXd N(kMaxRun, 8);
+  std::vector<int> run_cols, row_cols;
+  std::vector<double> row_values;
+  int run_rows = 0;
+  auto flush = [&]() {
+    if (run_rows == 0) return;
+    const auto G_run = G.topRows(run_rows);
+    S.selfadjointView<Eigen::Lower>().rankUpdate(G_run.transpose());
+    const int m = static_cast<int>(run_cols.size());
+    if (m > 0) {
+      const auto N_run = N.topLeftCorner(run_rows, m);
+      const Eigen::MatrixXd NG = N_run.transpose() * G_run;
+      const Eigen::MatrixXd NN = N_run.transpose() * N_run;
+      for (int a = 0; a < m; ++a) {
+        H_ng.row(run_cols[a]) += NG.row(a);
+        for (int b = 0; b < m; ++b) {
+          if (run_cols[b] <= run_cols[a]) {
+            triplets.emplace_back(run_cols[a], run_cols[b], NN(a, b));
+          }
+        }
+      }
+    }
+    run_rows = 0;
+  };
   for (int row = 0; row < J.num_rows; ++row) {
-    row_n.clear();
+    row_cols.clear();
+    row_values.clear();
     for (int i = J.rows[row]; i < J.rows[row + 1]; ++i) {
-      const int col = J.cols[i];
-      if (col < dim_g) {
-        J_g(row, col) = J.values[i];
-      } else {
-        row_n.emplace_back(col - dim_g, J.values[i]);
+      if (J.cols[i] >= dim_g) {
+        row_cols.push_back(J.cols[i] - dim_g);
+        row_values.push_back(J.values[i]);
       }
     }
-    for (const auto& [col, value] : row_n) {
-      for (int i = J.rows[row]; i < J.rows[row + 1]; ++i) {
-        if (J.cols[i] < dim_g) H_ng(col, J.cols[i]) += value * J.values[i];
-      }
-      for (const auto& [col2, value2] : row_n) {
-        if (col2 <= col) triplets.emplace_back(col, col2, value * value2);
+    if (row_cols != run_cols || run_rows == kMaxRun) {
+      flush();
+      run_cols = row_cols;
+      if (static_cast<int>(run_cols.size()) > N.cols()) {
+        N.resize(kMaxRun, static_cast<Eigen::Index>(run_cols.size()));
       }
     }
+    G.row(run_rows).setZero();
+    for (int i = J.rows[row]; i < J.rows[row + 1]; ++i) {
+      if (J.cols[i] < dim_g) G(run_rows, J.cols[i]) = J.values[i];
+    }
+    for (size_t a = 0; a < row_values.size(); ++a) {
+      N(run_rows, static_cast<Eigen::Index>(a)) = row_values[a];
+    }
+    ++run_rows;
   }
-  Eigen::MatrixXd S = Eigen::MatrixXd::Zero(dim_g, dim_g);
-  S.selfadjointView<Eigen::Lower>().rankUpdate(J_g.transpose());
+  flush();
   if (dim_n > 0) {
     Eigen::SparseMatrix<double> H_nn(dim_n, dim_n);
     H_nn.setFromTriplets(triplets.begin(), triplets.end());
