@@ -768,6 +768,14 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
   solver.gradient_tolerance = options.gradient_tolerance;
   solver.parameter_tolerance = options.parameter_tolerance;
   solver.num_threads = options.threads;
+  // Levenberg-Marquardt from an almost Gauss-Newton first step: the
+  // horizon-fitted start is close (the realistic full arc's first step
+  // has a gain ratio of 1.7), and Ceres' default radius of 1e4 damps the
+  // weak cx / misalignment combination so that the cost then falls by a
+  // factor of about 4 per iteration (10 iterations instead of 4 to the same
+  // solution; docs/performance.md "Batch estimator (issue 12)"). A step
+  // that fails shrinks the radius as usual.
+  solver.initial_trust_region_radius = 1e8;
   solver.minimizer_progress_to_stdout = false;
   solver.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;

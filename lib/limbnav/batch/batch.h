@@ -104,7 +104,10 @@ struct BatchOptions {
   int max_iterations = 100;
   double function_tolerance = 1e-14;
   double gradient_tolerance = 1e-16;
-  double parameter_tolerance = 1e-14;
+  // 1e-12 of |x| (0.4 mm on the 4e5 km position): near the solution the
+  // cost's rounding noise (about 2e-13 of it over 1e5 residuals) rejects
+  // every further step, so a tighter tolerance only adds failed steps.
+  double parameter_tolerance = 1e-12;
   int threads = 2;
   // Covariance (ceres::Covariance) of the calibration and the positions.
   bool covariance = true;
