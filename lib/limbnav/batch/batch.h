@@ -109,7 +109,8 @@ struct BatchOptions {
   // every further step, so a tighter tolerance only adds failed steps.
   double parameter_tolerance = 1e-12;
   int threads = 2;
-  // Covariance (ceres::Covariance) of the calibration and the positions.
+  // Covariance of the calibration and the positions (batch.cc: the
+  // marginal of the attitude nuisance, or ceres::Covariance).
   bool covariance = true;
   // |correlation| above which a pair of calibration parameters is reported.
   double correlation_warning = 0.95;
