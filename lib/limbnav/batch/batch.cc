@@ -936,24 +936,17 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
         pairs.emplace_back(states[k].data(), states[k].data());
       }
     }
-    // Single shooting: every block but the calibration and [x0, a] is
-    // per-frame attitude nuisance, marginalised by the Schur complement
-    // (MarginalCovariance); otherwise the per-frame states are wanted too
-    // and ceres::Covariance computes them.
+    // Single shooting: the calibration and [x0, a], with every other free
+    // block (the per-frame attitude nuisance) marginalised by the Schur
+    // complement (MarginalCovariance); otherwise the per-frame states are
+    // wanted too and ceres::Covariance computes them.
     internal::MarginalCovariance marginal;
     if (single_shooting) {
       std::vector<const double*> globals = calib_blocks;
       globals.push_back(x0_scaled.data());
       globals.push_back(a_scaled.data());
-      std::vector<const double*> nuisance;
-      for (int k = 0; k < n; ++k) {
-        for (const double* b :
-             {dtheta_white[k].data(), dtheta_markov[k].data()}) {
-          if (!problem.IsParameterBlockConstant(b)) nuisance.push_back(b);
-        }
-      }
       result.covariance_ok =
-          marginal.Compute(globals, nuisance, options.threads, &problem);
+          marginal.Compute(globals, options.threads, &problem);
     } else {
       result.covariance_ok = covariance.Compute(pairs, &problem);
     }

@@ -6,25 +6,27 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
+#include <algorithm>
 #include <utility>
 
 namespace limbnav {
 namespace internal {
 
 bool MarginalCovariance::Compute(const std::vector<const double*>& globals,
-                                 const std::vector<const double*>& nuisance,
                                  int threads,
                                  ceres::Problem* problem) {
+  // The nuisance: every other free block, in the problem's order.
+  std::vector<const double*> nuisance;
   {
     std::vector<double*> all;
     problem->GetParameterBlocks(&all);
-    int free_blocks = 0;
     for (double* b : all) {
-      if (!problem->IsParameterBlockConstant(b)) ++free_blocks;
+      if (problem->IsParameterBlockConstant(b)) continue;
+      if (std::find(globals.begin(), globals.end(), b) != globals.end()) {
+        continue;
+      }
+      nuisance.push_back(b);
     }
-    CHECK_EQ(free_blocks, static_cast<int>(globals.size() + nuisance.size()))
-        << "MarginalCovariance: globals and nuisance must be every free "
-           "parameter block";
   }
   offset_.clear();
   size_.clear();

@@ -32,11 +32,10 @@ class MarginalCovariance {
   // ceres::Covariance::Options::min_reciprocal_condition_number.
   static constexpr double kMinReciprocalCondition = 1e-14;
 
-  // globals and nuisance together must be every non-constant parameter
-  // block of the problem (CHECKed). False if the Jacobian cannot be
-  // evaluated, H_nn is not positive definite or S is rank deficient.
+  // The globals: free blocks of the problem; every other free block is
+  // nuisance. False if the Jacobian cannot be evaluated, H_nn is not
+  // positive definite or S is rank deficient.
   bool Compute(const std::vector<const double*>& globals,
-               const std::vector<const double*>& nuisance,
                int threads,
                ceres::Problem* problem);
 

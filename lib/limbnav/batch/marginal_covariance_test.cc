@@ -160,7 +160,7 @@ TEST(MarginalCovariance, EqualsCeresSparseQrCovariance) {
   const int tangent[3] = {3, 3, 1};
 
   MarginalCovariance marginal;
-  ASSERT_TRUE(marginal.Compute(globals, nuisance, 1, &problem));
+  ASSERT_TRUE(marginal.Compute(globals, 1, &problem));
 
   ceres::Covariance::Options options;
   options.algorithm_type = ceres::SPARSE_QR;
@@ -196,7 +196,7 @@ TEST(MarginalCovariance, RankDeficientGlobalsAreRefused) {
   Build(20, true, &b, &problem, &nuisance);
   MarginalCovariance marginal;
   EXPECT_FALSE(marginal.Compute(
-      {b.g.data(), b.z.data(), b.q.data(), b.h.data()}, nuisance, 1, &problem));
+      {b.g.data(), b.z.data(), b.q.data(), b.h.data()}, 1, &problem));
 }
 
 }  // namespace
