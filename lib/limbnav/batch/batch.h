@@ -105,7 +105,7 @@ struct BatchOptions {
   double function_tolerance = 1e-14;
   double gradient_tolerance = 1e-16;
   // 1e-12 of |x| (0.4 mm on the 4e5 km position): near the solution the
-  // cost's rounding noise (about 2e-13 of it over 1e5 residuals) rejects
+  // cost's rounding noise (1e-13 to 6e-13 of it over 1e5 residuals) rejects
   // every further step, so a tighter tolerance only adds failed steps.
   double parameter_tolerance = 1e-12;
   int threads = 2;
