@@ -51,6 +51,16 @@ struct BatchFrame {
   double limb_offset_px = 0.0;
 };
 
+// What the batch knows of one star frame (batch/star_measurement.h makes
+// it from the segments): the attitude knowledge of its own pointing and
+// the identified stars, measured centroid and catalogue direction.
+struct BatchStarFrame {
+  int frame = 0;
+  Eigen::Quaterniond body_from_j2000 = Eigen::Quaterniond::Identity();
+  std::vector<Eigen::Vector2d> uv_px;      // distorted centroids
+  std::vector<Eigen::Vector3d> dir_j2000;  // catalogue directions, unit
+};
+
 enum class BatchParameterMode {
   kFixed,  // held at the calibration file's value
   kPrior,  // estimated with the file's 1 sigma as a prior
@@ -72,6 +82,18 @@ struct BatchOptions {
   BatchParameterMode tangential = BatchParameterMode::kFixed;  // p1, p2
   BatchParameterMode misalignment = BatchParameterMode::kPrior;
   BatchParameterMode radius_bias = BatchParameterMode::kFree;
+  // A radius bias that drifts over the arc: 0 = one constant (the
+  // default); > 0 = one value per segment of this length [s], tied
+  // between consecutive segments by a random walk whose increment over a
+  // segment has the 1 sigma radius_bias_drift_px * sqrt(segment / 1 day).
+  // The limb points' offset from the true limb is not constant (it follows
+  // the range and phase, docs/batch.md "What limits it"); one constant
+  // aliases its change into the range. The reported radius bias is then
+  // the points-weighted mean of the segments (with its sigma), the
+  // segments are in BatchResult::radius_bias_segments; a prior
+  // (radius_bias = kPrior) holds the first segment.
+  double radius_bias_segment_s = 0.0;
+  double radius_bias_drift_px = 0.0;  // [px per sqrt(day)]
   // The trajectory through the dynamics; without them every frame's
   // position is free (velocity and a_r held) and frames without points are
   // dropped.
@@ -86,8 +108,17 @@ struct BatchOptions {
   // Per-frame attitude knowledge error as nuisance parameters (white and
   // Gauss-Markov parts with the calibration file's attitude model).
   bool attitude_nuisance = true;
+  // Star frames (the star_frames argument of SolveBatch): their residuals
+  // enter when true (star_residual.h), each frame with its own attitude
+  // knowledge error as a white nuisance of the model's total sigma
+  // (uncertainty.attitude, sqrt(white^2 + markov^2)) when
+  // attitude_nuisance is on. star_sigma_px: the centroid's 1 sigma per
+  // axis (docs/batch.md, "Star frames", says where 0.15 px comes from).
+  bool stars = true;
+  double star_sigma_px = 0.15;
   // Huber loss threshold on the normalised limb residual [sigma]; <= 0:
-  // plain least squares.
+  // plain least squares. The star residuals get their own Huber loss of
+  // the same threshold.
   double huber_sigma = 3.0;
   // Second, redescending stage of the robust loss [sigma]; 0: off. The
   // Huber loss bounds an outlier's influence but does not remove it: a
@@ -162,6 +193,10 @@ struct BatchResult {
   int n_frames = 0, n_frames_with_points = 0, n_points = 0;
   int n_downweighted = 0;        // points beyond huber_sigma at the solution
   int n_rejected = 0;  // points beyond reject_sigma (no weight), if it is on
+  int stars_used = 0;        // star residuals (2 each) in the problem
+  int star_frames_used = 0;  // star frames with at least one of them
+  double star_weighted_rms = NAN;     // rms per axis, normalised
+  double star_residual_rms_px = NAN;  // rms per axis [px]
   double weighted_rms = NAN;     // rms of the normalised limb residuals
   double residual_rms_px = NAN;  // rms limb distance [px]
   std::vector<BatchParameterEstimate> calibration;  // fx..p2, radius_bias_px
@@ -172,6 +207,16 @@ struct BatchResult {
   Eigen::Quaterniond cam_from_body = Eigen::Quaterniond::Identity();
   CameraModel camera;
   double radius_bias_px = 0.0;
+  // With a drifting radius bias (BatchOptions::radius_bias_segment_s > 0):
+  // each segment's start [s after the first frame], estimate and 1 sigma
+  // [px], and its points; empty otherwise.
+  struct RadiusBiasSegment {
+    double t0_s = 0.0;
+    double estimate_px = 0.0;
+    double sigma_px = NAN;
+    int n_points = 0;
+  };
+  std::vector<RadiusBiasSegment> radius_bias_segments;
   // Correlation of the estimated calibration parameters (names in
   // correlation_names: free intrinsics, misalignment_{x,y,z}, radius bias).
   std::vector<std::string> correlation_names;
@@ -189,7 +234,8 @@ struct BatchResult {
 // covariance are reported in the result.
 BatchResult SolveBatch(const std::vector<BatchFrame>& frames,
                        const SensorCalibration& calibration,
-                       const BatchOptions& options);
+                       const BatchOptions& options,
+                       const std::vector<BatchStarFrame>& star_frames = {});
 
 // body_from_j2000 * J2000_from_eclip.
 Eigen::Matrix3d BodyFromEclip(const Eigen::Quaterniond& body_from_j2000);
