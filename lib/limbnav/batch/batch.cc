@@ -13,7 +13,9 @@
 #include <sstream>
 
 #include "limbnav/astro/frames.h"
+#include "limbnav/batch/limb_point_cost.h"
 #include "limbnav/batch/limb_residual.h"
+#include "limbnav/batch/marginal_covariance.h"
 #include "limbnav/batch/single_shooting.h"
 #include "limbnav/batch/star_residual.h"
 #include "limbnav/opnav/locate.h"
@@ -209,7 +211,7 @@ class ShotLimbCost : public ceres::CostFunction {
                const TrajectoryCache* cache,
                int frame_index,
                int num_segments)
-      : inner_(LimbPointPositionResidual::Create(observation)),
+      : inner_(new LimbPointPositionCost(observation)),
         functor_(observation),
         cache_(cache),
         k_(frame_index) {
@@ -252,12 +254,12 @@ class ShotLimbCost : public ceres::CostFunction {
       const Eigen::MatrixXd& S = cache_->sensitivity(k_);
       if (jacobians[2] != nullptr) {
         Eigen::Map<Eigen::Matrix<double, 1, 6>> J_x0(jacobians[2]);
-        J_x0 = J_r * S.topLeftCorner(3, 6);
+        J_x0.noalias() = J_r * S.topLeftCorner(3, 6);
       }
       if (jacobians[3] != nullptr) {
         const int na = static_cast<int>(S.cols()) - 6;
         Eigen::Map<Eigen::RowVectorXd> J_a(jacobians[3], na);
-        J_a = J_r * S.topRightCorner(3, na);
+        J_a.noalias() = J_r * S.topRightCorner(3, na);
       }
     }
     return true;
@@ -911,6 +913,14 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
   solver.gradient_tolerance = options.gradient_tolerance;
   solver.parameter_tolerance = options.parameter_tolerance;
   solver.num_threads = options.threads;
+  // Levenberg-Marquardt from an almost Gauss-Newton first step: the
+  // horizon-fitted start is close (the realistic full arc's first step
+  // has a gain ratio of 1.7), and Ceres' default radius of 1e4 damps the
+  // weak cx / misalignment combination so that the cost then falls by a
+  // factor of about 4 per iteration (10 iterations instead of 4 to the same
+  // solution; docs/performance.md "Batch estimator (issue 12)"). A step
+  // that fails shrinks the radius as usual.
+  solver.initial_trust_region_radius = 1e8;
   solver.minimizer_progress_to_stdout = false;
   solver.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
@@ -1104,7 +1114,27 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
         pairs.emplace_back(states[k].data(), states[k].data());
       }
     }
-    result.covariance_ok = covariance.Compute(pairs, &problem);
+    // Single shooting: the calibration and [x0, a], with every other free
+    // block (the per-frame attitude nuisance) marginalised by the Schur
+    // complement (MarginalCovariance); otherwise the per-frame states are
+    // wanted too and ceres::Covariance computes them.
+    internal::MarginalCovariance marginal;
+    if (single_shooting) {
+      std::vector<const double*> globals = calib_blocks;
+      globals.push_back(x0_scaled.data());
+      globals.push_back(a_scaled.data());
+      result.covariance_ok =
+          marginal.Compute(globals, options.threads, &problem);
+    } else {
+      result.covariance_ok = covariance.Compute(pairs, &problem);
+    }
+    auto covariance_block = [&](const double* a, const double* b, double* out) {
+      if (single_shooting) {
+        marginal.GetCovarianceBlockInTangentSpace(a, b, out);
+      } else {
+        covariance.GetCovarianceBlockInTangentSpace(a, b, out);
+      }
+    };
     if (!result.covariance_ok) {
       std::string names;
       for (int i : free_intrinsics) {
@@ -1138,8 +1168,7 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
         for (size_t b = a; b < calib_blocks.size(); ++b) {
           Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>
               block(calib_tangent[a], calib_tangent[b]);
-          covariance.GetCovarianceBlockInTangentSpace(
-              calib_blocks[a], calib_blocks[b], block.data());
+          covariance_block(calib_blocks[a], calib_blocks[b], block.data());
           cov.block(offset[a], offset[b], calib_tangent[a], calib_tangent[b]) =
               block;
           cov.block(offset[b], offset[a], calib_tangent[b], calib_tangent[a]) =
@@ -1227,12 +1256,9 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
             Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
         const int na = static_cast<int>(a_scaled.size());
         RowMatrix P_xx(6, 6), P_xa(6, na), P_aa(na, na);
-        covariance.GetCovarianceBlock(
-            x0_scaled.data(), x0_scaled.data(), P_xx.data());
-        covariance.GetCovarianceBlock(
-            x0_scaled.data(), a_scaled.data(), P_xa.data());
-        covariance.GetCovarianceBlock(
-            a_scaled.data(), a_scaled.data(), P_aa.data());
+        covariance_block(x0_scaled.data(), x0_scaled.data(), P_xx.data());
+        covariance_block(x0_scaled.data(), a_scaled.data(), P_xa.data());
+        covariance_block(a_scaled.data(), a_scaled.data(), P_aa.data());
         Eigen::MatrixXd P(6 + na, 6 + na);
         P << P_xx, P_xa, P_xa.transpose(), P_aa;
         for (int k = 0; k < n; ++k) {

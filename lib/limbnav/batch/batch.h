@@ -135,9 +135,13 @@ struct BatchOptions {
   int max_iterations = 100;
   double function_tolerance = 1e-14;
   double gradient_tolerance = 1e-16;
-  double parameter_tolerance = 1e-14;
+  // 1e-12 of |x| (0.4 mm on the 4e5 km position): near the solution the
+  // cost's rounding noise (1e-13 to 6e-13 of it over 1e5 residuals) rejects
+  // every further step, so a tighter tolerance only adds failed steps.
+  double parameter_tolerance = 1e-12;
   int threads = 2;
-  // Covariance (ceres::Covariance) of the calibration and the positions.
+  // Covariance of the calibration and the positions (batch.cc: the
+  // marginal of the attitude nuisance, or ceres::Covariance).
   bool covariance = true;
   // |correlation| above which a pair of calibration parameters is reported.
   double correlation_warning = 0.95;
