@@ -31,6 +31,25 @@ constexpr double kReferenceExposureS = 1.0;
 
 std::string Num(double v) { return FormatNumber(v); }
 
+// A value stored in SI units and written in the file's unit: the shortest
+// decimal of file_per_si * stored_si that the reader, which multiplies by
+// si_per_file, turns back into stored_si exactly, so that writing a
+// scenario read from its own output gives the same text. (17 digits of the
+// product are not enough: 9 ms is stored as 1e-3 * 9 = 0.009000000000000001
+// s, written as 9.0000000000000018 ms and read back as 0.009000000000000003
+// s; fuzz/fuzz_scenario found it.)
+std::string NumInUnit(double stored_si,
+                      double file_per_si,
+                      double si_per_file) {
+  const double in_file = file_per_si * stored_si;
+  for (int digits = 1; digits <= 17; ++digits) {
+    char buffer[64];
+    std::snprintf(buffer, sizeof(buffer), "%.*g", digits, in_file);
+    if (si_per_file * std::strtod(buffer, nullptr) == stored_si) return buffer;
+  }
+  return FormatNumber(in_file);
+}
+
 }  // namespace
 
 void StarFrameSpec::Check() const {
@@ -309,8 +328,8 @@ std::string ImagingSpecToYaml(const ImagingSpec& s) {
   os << "    aperture_diameter_m: " << Num(r.aperture_diameter_m) << "\n";
   os << "    optical_transmission: " << Num(r.optical_transmission) << "\n";
   os << "    quantum_efficiency: " << Num(r.quantum_efficiency) << "\n";
-  os << "    effective_wavelength_nm: " << Num(1e9 * r.effective_wavelength_m)
-     << "\n";
+  os << "    effective_wavelength_nm: "
+     << NumInUnit(r.effective_wavelength_m, 1e9, 1e-9) << "\n";
   const SensorOptions& o = s.sensor;
   os << "  sensor:\n";
   if (o.psf.is_core_wing) {
@@ -340,7 +359,7 @@ std::string ImagingSpecToYaml(const ImagingSpec& s) {
   os << "    fill_fraction: " << Num(s.nominal_fill_fraction) << "\n";
   const OverexposureOptions& x = s.overexposure;
   os << "  overexposed:\n";
-  os << "    exposure_ms: " << Num(1e3 * x.exposure_s) << "\n";
+  os << "    exposure_ms: " << NumInUnit(x.exposure_s, 1e3, 1e-3) << "\n";
   os << "    halo_fraction: " << Num(x.halo_fraction) << "\n";
   os << "    halo_core_px: " << Num(x.halo_core_px) << "\n";
   os << "    halo_exponent: " << Num(x.halo_exponent) << "\n";
@@ -365,7 +384,8 @@ std::string ImagingSpecToYaml(const ImagingSpec& s) {
   if (s.star_frames.enabled()) {
     os << "  star_frames:\n";
     os << "    every_n_epochs: " << s.star_frames.every_n_epochs << "\n";
-    os << "    exposure_ms: " << Num(1e3 * s.star_frames.exposure_s) << "\n";
+    os << "    exposure_ms: " << NumInUnit(s.star_frames.exposure_s, 1e3, 1e-3)
+       << "\n";
     os << "    offset_deg: " << Num(s.star_frames.offset_deg) << "\n";
     os << "    threshold_dn: " << s.star_frames.threshold_dn << "\n";
   }

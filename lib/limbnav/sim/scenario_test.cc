@@ -144,6 +144,27 @@ TEST(Scenario, YamlRoundTripIsExact) {
   EXPECT_EQ(back.epoch_utc, s.epoch_utc);
 }
 
+// Values the file holds in other units than the scenario (exposures in
+// ms, the wavelength in nm) come back exactly, so writing a scenario read
+// from its own output gives the same text: 9 ms did not (stored as 1e-3 *
+// 9 s, written as 9.0000000000000018, read back 2 ulp off; fuzz/ found it,
+// tests/fuzz_regressions/scenario/exposure_9ms_round_trip.yaml).
+TEST(Scenario, UnitConvertedValuesRoundTripExactly) {
+  std::string yaml = ScenarioToYaml(DefaultScenario());
+  for (const char* ms : {"9", "0.7", "13.3", "123.456"}) {
+    std::string text = yaml;
+    const std::string key = "    exposure_ms: ";
+    const size_t at = text.find(key);
+    ASSERT_NE(at, std::string::npos);
+    text.replace(at + key.size(), text.find('\n', at) - at - key.size(), ms);
+    const Scenario read = ParseScenario(text, "edited");
+    const std::string written = ScenarioToYaml(read);
+    EXPECT_EQ(ScenarioToYaml(ParseScenario(written, "written")), written) << ms;
+    // The shortest form that reads back: the number as the user wrote it.
+    EXPECT_NE(written.find(key + ms + "\n"), std::string::npos) << ms;
+  }
+}
+
 TEST(Scenario, BadInputNamesTheField) {
   EXPECT_NE(ErrorOf(Edit("duration_s: [0-9]+", "duration_s: -5"))
                 .find("duration_s: must be positive, got -5"),
