@@ -55,21 +55,8 @@ const std::vector<std::string>& TruthColumnsList() {
   return columns;
 }
 
-// Quaternions are written with w >= 0 (q and -q are the same rotation).
-Eigen::Quaterniond Canonical(const Eigen::Quaterniond& q) {
-  return q.w() < 0.0 ? Eigen::Quaterniond(-q.w(), -q.x(), -q.y(), -q.z()) : q;
-}
-
 void AppendVector(const Eigen::Vector3d& v, std::vector<std::string>* cells) {
   for (int i = 0; i < 3; ++i) cells->push_back(FormatNumber(v[i]));
-}
-
-void AppendQuaternion(const Eigen::Quaterniond& q,
-                      std::vector<std::string>* cells) {
-  const Eigen::Quaterniond c = Canonical(q);
-  for (double value : {c.w(), c.x(), c.y(), c.z()}) {
-    cells->push_back(FormatNumber(value));
-  }
 }
 
 Eigen::Vector3d Vec(const CsvTable& table,
@@ -79,20 +66,6 @@ Eigen::Vector3d Vec(const CsvTable& table,
   return Eigen::Vector3d(table.GetDouble(row, prefix + "_x" + suffix),
                          table.GetDouble(row, prefix + "_y" + suffix),
                          table.GetDouble(row, prefix + "_z" + suffix));
-}
-
-Eigen::Quaterniond Quat(const CsvTable& table,
-                        int row,
-                        const std::string& prefix,
-                        const std::filesystem::path& path) {
-  const Eigen::Quaterniond q(table.GetDouble(row, prefix + "_w"),
-                             table.GetDouble(row, prefix + "_x"),
-                             table.GetDouble(row, prefix + "_y"),
-                             table.GetDouble(row, prefix + "_z"));
-  LIMBNAV_REQUIRE(std::abs(q.norm() - 1.0) < 1e-6,
-                  path.string() << ":" << table.LineOf(row) << ": " << prefix
-                                << " is not a unit quaternion");
-  return q.normalized();
 }
 
 bool HasAllTruthColumns(const CsvTable& table) {
@@ -127,8 +100,8 @@ void WriteFramesCsv(const std::filesystem::path& path,
     const FrameKnowledge& f = frames[k];
     std::vector<std::string> cells = {
         std::to_string(f.frame), f.epoch_utc, FormatNumber(f.t_s)};
-    AppendQuaternion(f.body_from_j2000, &cells);
-    AppendQuaternion(f.cam_from_body, &cells);
+    AppendQuaternionCells(f.body_from_j2000, &cells);
+    AppendQuaternionCells(f.cam_from_body, &cells);
     AppendVector(f.sun_in_cam, &cells);
     cells.push_back(f.status);
     if (with_truth) {
@@ -144,7 +117,7 @@ void WriteFramesCsv(const std::filesystem::path& path,
       cells.push_back(FormatNumber(t.center_v_px));
       cells.push_back(FormatNumber(t.radius_px));
       cells.push_back(FormatNumber(t.alpha_sun_deg));
-      AppendQuaternion(t.cam_from_j2000, &cells);
+      AppendQuaternionCells(t.cam_from_j2000, &cells);
     }
     writer.AddRow(cells);
   }
@@ -164,8 +137,9 @@ std::vector<FrameKnowledge> ReadFrameKnowledge(
     f.frame = static_cast<int>(table.GetInt(row, "frame"));
     f.epoch_utc = table.GetString(row, "epoch_utc");
     f.t_s = table.GetDouble(row, "t_s");
-    f.body_from_j2000 = Quat(table, row, "q_body_from_j2000", path);
-    f.cam_from_body = Quat(table, row, "q_cam_from_body", path);
+    f.body_from_j2000 =
+        ReadUnitQuaternion(table, row, "q_body_from_j2000", path);
+    f.cam_from_body = ReadUnitQuaternion(table, row, "q_cam_from_body", path);
     f.sun_in_cam = Vec(table, row, "sun_in_cam", "");
     if (table.HasColumn("status")) f.status = table.GetString(row, "status");
     if (!frames.empty()) {
@@ -204,10 +178,34 @@ std::vector<FrameTruth> ReadFrameTruth(const std::filesystem::path& path) {
     t.center_v_px = table.GetDoubleOrNan(row, "center_v_px");
     t.radius_px = table.GetDoubleOrNan(row, "radius_px");
     t.alpha_sun_deg = table.GetDoubleOrNan(row, "alpha_sun_deg");
-    t.cam_from_j2000 = Quat(table, row, "true_q_cam_from_j2000", path);
+    t.cam_from_j2000 =
+        ReadUnitQuaternion(table, row, "true_q_cam_from_j2000", path);
     truth.push_back(t);
   }
   return truth;
+}
+
+void AppendQuaternionCells(const Eigen::Quaterniond& q,
+                           std::vector<std::string>* cells) {
+  const Eigen::Quaterniond c =
+      q.w() < 0.0 ? Eigen::Quaterniond(-q.w(), -q.x(), -q.y(), -q.z()) : q;
+  for (double value : {c.w(), c.x(), c.y(), c.z()}) {
+    cells->push_back(FormatNumber(value));
+  }
+}
+
+Eigen::Quaterniond ReadUnitQuaternion(const CsvTable& table,
+                                      int row,
+                                      const std::string& prefix,
+                                      const std::filesystem::path& path) {
+  const Eigen::Quaterniond q(table.GetDouble(row, prefix + "_w"),
+                             table.GetDouble(row, prefix + "_x"),
+                             table.GetDouble(row, prefix + "_y"),
+                             table.GetDouble(row, prefix + "_z"));
+  LIMBNAV_REQUIRE(std::abs(q.norm() - 1.0) < 1e-6,
+                  path.string() << ":" << table.LineOf(row) << ": " << prefix
+                                << " is not a unit quaternion");
+  return q.normalized();
 }
 
 }  // namespace limbnav

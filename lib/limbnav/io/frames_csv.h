@@ -77,6 +77,19 @@ std::vector<FrameTruth> ReadFrameTruth(const std::filesystem::path& path);
 const std::vector<std::string>& FrameKnowledgeColumns();
 const std::vector<std::string>& FrameTruthColumns();
 
+class CsvTable;
+// Quaternion columns PREFIX_{w,x,y,z}, shared by the frame tables
+// (frames.csv, star_frames.csv): appended as four cells with w >= 0 (q and
+// -q are the same rotation), 17 significant digits; read back as a unit
+// quaternion (throws limbnav::Error naming file, line and prefix when the
+// norm is not 1 to 1e-6).
+void AppendQuaternionCells(const Eigen::Quaterniond& q,
+                           std::vector<std::string>* cells);
+Eigen::Quaterniond ReadUnitQuaternion(const CsvTable& table,
+                                      int row,
+                                      const std::string& prefix,
+                                      const std::filesystem::path& path);
+
 }  // namespace limbnav
 
 #endif  // LIMBNAV_IO_FRAMES_CSV_H_

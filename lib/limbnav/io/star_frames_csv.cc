@@ -4,6 +4,7 @@
 
 #include "glog/logging.h"
 #include "limbnav/io/csv.h"
+#include "limbnav/io/frames_csv.h"
 #include "limbnav/util/error.h"
 
 namespace limbnav {
@@ -35,30 +36,6 @@ const std::vector<std::string>& TruthColumns() {
   return columns;
 }
 
-// Written with w >= 0 (q and -q are the same rotation).
-void AppendQuaternion(const Eigen::Quaterniond& q,
-                      std::vector<std::string>* cells) {
-  const Eigen::Quaterniond c =
-      q.w() < 0.0 ? Eigen::Quaterniond(-q.w(), -q.x(), -q.y(), -q.z()) : q;
-  for (double value : {c.w(), c.x(), c.y(), c.z()}) {
-    cells->push_back(FormatNumber(value));
-  }
-}
-
-Eigen::Quaterniond Quat(const CsvTable& table,
-                        int row,
-                        const std::string& prefix,
-                        const std::filesystem::path& path) {
-  const Eigen::Quaterniond q(table.GetDouble(row, prefix + "_w"),
-                             table.GetDouble(row, prefix + "_x"),
-                             table.GetDouble(row, prefix + "_y"),
-                             table.GetDouble(row, prefix + "_z"));
-  LIMBNAV_REQUIRE(std::abs(q.norm() - 1.0) < 1e-6,
-                  path.string() << ":" << table.LineOf(row) << ": " << prefix
-                                << " is not a unit quaternion");
-  return q.normalized();
-}
-
 }  // namespace
 
 void WriteStarFramesCsv(const std::filesystem::path& path,
@@ -76,11 +53,11 @@ void WriteStarFramesCsv(const std::filesystem::path& path,
     const StarFrameKnowledge& f = frames[i];
     std::vector<std::string> cells = {
         std::to_string(f.frame), f.epoch_utc, FormatNumber(f.t_s)};
-    AppendQuaternion(f.body_from_j2000, &cells);
-    AppendQuaternion(f.cam_from_body, &cells);
+    AppendQuaternionCells(f.body_from_j2000, &cells);
+    AppendQuaternionCells(f.cam_from_body, &cells);
     cells.push_back(FormatNumber(f.exposure_s));
     if (with_truth) {
-      AppendQuaternion(truth[i].cam_from_j2000, &cells);
+      AppendQuaternionCells(truth[i].cam_from_j2000, &cells);
       cells.push_back(std::to_string(truth[i].stars_drawn));
     }
     writer.AddRow(cells);
@@ -101,8 +78,9 @@ std::vector<StarFrameKnowledge> ReadStarFrameKnowledge(
     f.frame = static_cast<int>(table.GetInt(row, "frame"));
     f.epoch_utc = table.GetString(row, "epoch_utc");
     f.t_s = table.GetDouble(row, "t_s");
-    f.body_from_j2000 = Quat(table, row, "q_body_from_j2000", path);
-    f.cam_from_body = Quat(table, row, "q_cam_from_body", path);
+    f.body_from_j2000 =
+        ReadUnitQuaternion(table, row, "q_body_from_j2000", path);
+    f.cam_from_body = ReadUnitQuaternion(table, row, "q_cam_from_body", path);
     f.exposure_s = table.GetDouble(row, "exposure_s");
     LIMBNAV_REQUIRE(f.exposure_s > 0.0,
                     path.string() << ":" << table.LineOf(row)
@@ -130,7 +108,8 @@ std::vector<StarFrameTruth> ReadStarFrameTruth(
   for (int row = 0; row < table.num_rows(); ++row) {
     StarFrameTruth t;
     t.frame = static_cast<int>(table.GetInt(row, "frame"));
-    t.cam_from_j2000 = Quat(table, row, "true_q_cam_from_j2000", path);
+    t.cam_from_j2000 =
+        ReadUnitQuaternion(table, row, "true_q_cam_from_j2000", path);
     t.stars_drawn = static_cast<int>(table.GetInt(row, "stars_drawn"));
     truth.push_back(t);
   }

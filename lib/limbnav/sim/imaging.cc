@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <mutex>
 #include <sstream>
 
@@ -38,16 +39,20 @@ std::string Num(double v) { return FormatNumber(v); }
 // product are not enough: 9 ms is stored as 1e-3 * 9 = 0.009000000000000001
 // s, written as 9.0000000000000018 ms and read back as 0.009000000000000003
 // s; fuzz/fuzz_scenario found it.)
-std::string NumInUnit(double stored_si,
-                      double file_per_si,
+std::string NumInUnit(double stored_si, double file_per_si,
                       double si_per_file) {
   const double in_file = file_per_si * stored_si;
+  // Plain notation first (20, not 2e+01), then the shortest with an
+  // exponent, then 17 digits.
+  std::string with_exponent;
   for (int digits = 1; digits <= 17; ++digits) {
     char buffer[64];
     std::snprintf(buffer, sizeof(buffer), "%.*g", digits, in_file);
-    if (si_per_file * std::strtod(buffer, nullptr) == stored_si) return buffer;
+    if (si_per_file * std::strtod(buffer, nullptr) != stored_si) continue;
+    if (std::strchr(buffer, 'e') == nullptr) return buffer;
+    if (with_exponent.empty()) with_exponent = buffer;
   }
-  return FormatNumber(in_file);
+  return with_exponent.empty() ? FormatNumber(in_file) : with_exponent;
 }
 
 }  // namespace

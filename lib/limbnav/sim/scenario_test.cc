@@ -151,7 +151,7 @@ TEST(Scenario, YamlRoundTripIsExact) {
 // tests/fuzz_regressions/scenario/exposure_9ms_round_trip.yaml).
 TEST(Scenario, UnitConvertedValuesRoundTripExactly) {
   std::string yaml = ScenarioToYaml(DefaultScenario());
-  for (const char* ms : {"9", "0.7", "13.3", "123.456"}) {
+  for (const char* ms : {"9", "20", "200", "0.7", "13.3", "123.456"}) {
     std::string text = yaml;
     const std::string key = "    exposure_ms: ";
     const size_t at = text.find(key);
