@@ -110,35 +110,15 @@ TEST(StarDirectionResidual, AutodiffJacobiansMatchNumericDerivatives) {
   }
 }
 
-// Synthetic star frames: BSC stars brighter than V = 6 projected with the
-// true camera (CameraModel::Project) at random attitudes.
+// Synthetic star frames (batch/synthetic.h), every 12th frame.
 std::vector<BatchStarFrame> SyntheticStarFrames(
     const CameraModel& camera,
     const Eigen::Quaterniond& mounting,
     int frames,
     double noise_px,
     uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> normal(0.0, 1.0);
-  std::vector<BatchStarFrame> out;
-  for (int k = 0; k < frames; ++k) {
-    BatchStarFrame f;
-    f.frame = 12 * k;
-    const Eigen::Vector3d axis(normal(rng), normal(rng), normal(rng));
-    f.body_from_j2000 = Eigen::Quaterniond(Eigen::AngleAxisd(
-        M_PI * std::abs(std::fmod(normal(rng), 1.0)), axis.normalized()));
-    const Eigen::Matrix3d cam_from_j2000 =
-        (mounting * f.body_from_j2000).toRotationMatrix();
-    for (const auto& [index, uv] :
-         PredictStars(Catalog(), cam_from_j2000, camera, -3.0)) {
-      if (Catalog().stars[index].vmag > 6.0) continue;
-      f.uv_px.push_back(uv +
-                        noise_px * Eigen::Vector2d(normal(rng), normal(rng)));
-      f.dir_j2000.push_back(Catalog().stars[index].dir_j2000);
-    }
-    out.push_back(f);
-  }
-  return out;
+  return limbnav::SyntheticStarFrames(
+      Catalog(), camera, mounting, frames, 12, noise_px, seed);
 }
 
 TEST(StarDirectionResidual, StarsAloneRecoverFocalLengthAndDistortion) {

@@ -3,10 +3,13 @@
 #include <glog/logging.h>
 
 #include <cmath>
+#include <random>
 
 #include "limbnav/astro/dynamics.h"
 #include "limbnav/astro/frames.h"
 #include "limbnav/astro/integrators.h"
+#include "limbnav/astro/star_catalog.h"
+#include "limbnav/batch/star_measurement.h"
 #include "limbnav/util/random.h"
 
 namespace limbnav {
@@ -163,6 +166,41 @@ SyntheticArc MakeSyntheticArc(const SyntheticArcOptions& options,
     arc.frames.push_back(frame);
   }
   return arc;
+}
+
+std::vector<BatchStarFrame> SyntheticStarFrames(
+    const StarCatalog& catalog,
+    const CameraModel& camera,
+    const Eigen::Quaterniond& cam_from_body,
+    int frames,
+    int frame_step,
+    double noise_px,
+    std::uint64_t seed,
+    double max_vmag) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  std::vector<BatchStarFrame> out;
+  for (int k = 0; k < frames; ++k) {
+    BatchStarFrame f;
+    f.frame = frame_step * k;
+    // Draws in an explicit order (the last component first: the order GCC
+    // gave the constructor arguments these draws once were).
+    const double az = normal(rng), ay = normal(rng), ax = normal(rng);
+    const Eigen::Vector3d axis(ax, ay, az);
+    f.body_from_j2000 = Eigen::Quaterniond(Eigen::AngleAxisd(
+        M_PI * std::abs(std::fmod(normal(rng), 1.0)), axis.normalized()));
+    const Eigen::Matrix3d cam_from_j2000 =
+        (cam_from_body * f.body_from_j2000).toRotationMatrix();
+    for (const auto& [index, uv] :
+         PredictStars(catalog, cam_from_j2000, camera, -3.0)) {
+      if (catalog.stars[index].vmag > max_vmag) continue;
+      const double nv = normal(rng), nu = normal(rng);
+      f.uv_px.push_back(uv + noise_px * Eigen::Vector2d(nu, nv));
+      f.dir_j2000.push_back(catalog.stars[index].dir_j2000);
+    }
+    out.push_back(f);
+  }
+  return out;
 }
 
 }  // namespace limbnav

@@ -60,6 +60,23 @@ SyntheticArc MakeSyntheticArc(const SyntheticArcOptions& options,
 // (calibration/cameras/aastr_default.yaml's values).
 CameraModel SyntheticDistortedCamera();
 
+struct StarCatalog;
+// Synthetic star frames: the catalogue's stars brighter than max_vmag
+// projected with the true camera (CameraModel::Project, through
+// PredictStars) at random attitudes (axis normal, angle up to 180 deg),
+// frame numbers 0, frame_step, 2 frame_step, ...; Gaussian noise of
+// noise_px per axis on the centroids. The attitude is the true one
+// (knowledge without error).
+std::vector<BatchStarFrame> SyntheticStarFrames(
+    const StarCatalog& catalog,
+    const CameraModel& camera,
+    const Eigen::Quaterniond& cam_from_body,
+    int frames,
+    int frame_step,
+    double noise_px,
+    std::uint64_t seed,
+    double max_vmag = 6.0);
+
 }  // namespace limbnav
 
 #endif  // LIMBNAV_BATCH_SYNTHETIC_H_
