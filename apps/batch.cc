@@ -198,6 +198,8 @@ BatchSetup BatchSetupFromFlags(const char* command) {
   options.dynamics_model.acc_sigma_kms2 = filter.acc_sigma_kms2;
   options.dynamics_model.acc_tau_s = filter.acc_tau_s;
   options.threads = 2;
+  options.stars = FLAGS_stars;
+  options.star_sigma_px = FLAGS_star_sigma_px;
   options.Check();
 
   setup.calibration_path = CalibrationPathFor(setup.dir, FLAGS_calibration);
@@ -224,9 +226,6 @@ BatchSetup BatchSetupFromFlags(const char* command) {
       f.sigma_inflation = 1.0;
     }
   }
-  options.stars = FLAGS_stars;
-  options.star_sigma_px = FLAGS_star_sigma_px;
-  options.Check();
   if (FLAGS_stars) {
     LIMBNAV_REQUIRE(FLAGS_star_gate_px > 0.0 &&
                         FLAGS_star_ambiguity_px >= FLAGS_star_gate_px,

@@ -182,10 +182,6 @@ class TrajectoryCache : public ceres::EvaluationCallback {
   bool have_jacobians_ = false;
 };
 
-// The limb residual of limb_residual.h with the frame's position taken
-// from the single-shooting trajectory: blocks intrinsics (9),
-// cam_from_body (4), x0 (6), a (3 J), dtheta white (3), dtheta markov (3),
-// radius bias (1). The chain rule d res / d p = (d res / d r_k) S_k[0:3].
 // One step of the drifting radius bias's random walk: (b_j - b_{j-1}) / q
 // [px / px].
 class BiasStep {
@@ -205,6 +201,10 @@ class BiasStep {
   double inv_q_;
 };
 
+// The limb residual of limb_residual.h with the frame's position taken
+// from the single-shooting trajectory: blocks intrinsics (9),
+// cam_from_body (4), x0 (6), a (3 J), dtheta white (3), dtheta markov (3),
+// radius bias (1). The chain rule d res / d p = (d res / d r_k) S_k[0:3].
 class ShotLimbCost : public ceres::CostFunction {
  public:
   ShotLimbCost(const LimbPointObservation& observation,
@@ -381,8 +381,7 @@ void BatchOptions::Check() const {
   LIMBNAV_REQUIRE(std::isfinite(huber_sigma),
                   "batch: huber_sigma must be finite");
   LIMBNAV_REQUIRE(std::isfinite(reject_sigma) && reject_sigma >= 0.0,
-                  "batch: reject_sigma = " << reject_sigma
-                                           << " must be >= 0");
+                  "batch: reject_sigma = " << reject_sigma << " must be >= 0");
   LIMBNAV_REQUIRE(reject_sigma == 0.0 || huber_sigma > 0.0,
                   "batch: reject_sigma needs huber_sigma > 0 (the first "
                   "stage of the robust loss)");
@@ -391,22 +390,21 @@ void BatchOptions::Check() const {
                                                   << " must be in (0, 1]");
   LIMBNAV_REQUIRE(init_half_window_s > 0.0,
                   "batch: init_half_window_s must be > 0");
-  LIMBNAV_REQUIRE(std::isfinite(radius_bias_segment_s) &&
-                      radius_bias_segment_s >= 0.0,
-                  "batch: radius_bias_segment_s = " << radius_bias_segment_s
-                                                    << " must be >= 0");
-  LIMBNAV_REQUIRE(radius_bias_segment_s == 0.0 ||
-                      (std::isfinite(radius_bias_drift_px) &&
-                       radius_bias_drift_px > 0.0),
-                  "batch: a drifting radius bias (radius_bias_segment_s > 0) "
-                  "needs radius_bias_drift_px > 0, got "
-                      << radius_bias_drift_px);
-  LIMBNAV_REQUIRE(radius_bias_segment_s == 0.0 ||
-                      radius_bias != BatchParameterMode::kFixed,
-                  "batch: a drifting radius bias cannot be fixed");
+  LIMBNAV_REQUIRE(
+      std::isfinite(radius_bias_segment_s) && radius_bias_segment_s >= 0.0,
+      "batch: radius_bias_segment_s = " << radius_bias_segment_s
+                                        << " must be >= 0");
+  LIMBNAV_REQUIRE(
+      radius_bias_segment_s == 0.0 ||
+          (std::isfinite(radius_bias_drift_px) && radius_bias_drift_px > 0.0),
+      "batch: a drifting radius bias (radius_bias_segment_s > 0) "
+      "needs radius_bias_drift_px > 0, got "
+          << radius_bias_drift_px);
+  LIMBNAV_REQUIRE(
+      radius_bias_segment_s == 0.0 || radius_bias != BatchParameterMode::kFixed,
+      "batch: a drifting radius bias cannot be fixed");
   LIMBNAV_REQUIRE(std::isfinite(star_sigma_px) && star_sigma_px > 0.0,
-                  "batch: star_sigma_px = " << star_sigma_px
-                                            << " must be > 0");
+                  "batch: star_sigma_px = " << star_sigma_px << " must be > 0");
   LIMBNAV_REQUIRE(function_tolerance > 0.0 && gradient_tolerance > 0.0 &&
                       parameter_tolerance > 0.0,
                   "batch: solver tolerances must be > 0");
@@ -618,10 +616,10 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
   ceres::Problem problem(problem_options);
   // Wrapped, so that the second stage (reject_sigma) can swap it.
   ceres::LossFunctionWrapper* loss =
-      options.huber_sigma > 0.0
-          ? new ceres::LossFunctionWrapper(
-                new ceres::HuberLoss(options.huber_sigma), ceres::TAKE_OWNERSHIP)
-          : nullptr;
+      options.huber_sigma > 0.0 ? new ceres::LossFunctionWrapper(
+                                      new ceres::HuberLoss(options.huber_sigma),
+                                      ceres::TAKE_OWNERSHIP)
+                                : nullptr;
   // One loss object shared by all limb residuals (the problem deletes it
   // once: Problem::Options::loss_function_ownership).
 
@@ -643,15 +641,16 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
         auto* cost =
             new ShotLimbCost(obs, cache.get(), k, trajectory->num_segments());
         limb_functors.push_back(&cost->functor());
-        limb_blocks.push_back(problem.AddResidualBlock(cost,
-                                                       loss,
-                                                       intrinsics.data(),
-                                                       q_xyzw,
-                                                       x0_scaled.data(),
-                                                       a_scaled.data(),
-                                                       dtheta_white[k].data(),
-                                                       dtheta_markov[k].data(),
-                                                       &radius_bias[bias_segment[k]]));
+        limb_blocks.push_back(
+            problem.AddResidualBlock(cost,
+                                     loss,
+                                     intrinsics.data(),
+                                     q_xyzw,
+                                     x0_scaled.data(),
+                                     a_scaled.data(),
+                                     dtheta_white[k].data(),
+                                     dtheta_markov[k].data(),
+                                     &radius_bias[bias_segment[k]]));
       } else {
         auto* functor = new LimbPointResidual(obs);
         auto* cost = new ceres::AutoDiffCostFunction<LimbPointResidual,
@@ -663,14 +662,15 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
                                                      3,
                                                      1>(functor);
         limb_functors.push_back(functor);
-        limb_blocks.push_back(problem.AddResidualBlock(cost,
-                                                       loss,
-                                                       intrinsics.data(),
-                                                       q_xyzw,
-                                                       states[k].data(),
-                                                       dtheta_white[k].data(),
-                                                       dtheta_markov[k].data(),
-                                                       &radius_bias[bias_segment[k]]));
+        limb_blocks.push_back(
+            problem.AddResidualBlock(cost,
+                                     loss,
+                                     intrinsics.data(),
+                                     q_xyzw,
+                                     states[k].data(),
+                                     dtheta_white[k].data(),
+                                     dtheta_markov[k].data(),
+                                     &radius_bias[bias_segment[k]]));
       }
       limb_frame.push_back(k);
     }
@@ -882,11 +882,11 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
   }
   // Random walk between consecutive segments: b_j - b_{j-1} ~ N(0, q^2),
   // q = drift sqrt(L / 1 day).
+  const double q_px = options.radius_bias_drift_px *
+                      std::sqrt(options.radius_bias_segment_s / 86400.0);
   for (int j = 1; j < num_bias_segments; ++j) {
-    const double q_px = options.radius_bias_drift_px *
-                        std::sqrt(options.radius_bias_segment_s / 86400.0);
-    problem.AddResidualBlock(BiasStep::Create(q_px), nullptr,
-                             &radius_bias[j - 1], &radius_bias[j]);
+    problem.AddResidualBlock(
+        BiasStep::Create(q_px), nullptr, &radius_bias[j - 1], &radius_bias[j]);
   }
   // The reported radius bias: the mean over the points of their segment's
   // value (weights w_j = points of segment j / all points).
@@ -928,7 +928,8 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
   if (options.reject_sigma > 0.0 && summary.IsSolutionUsable()) {
     // Second stage: Tukey's biweight from the Huber solution.
     const double huber_cost = summary.initial_cost;
-    const int huber_iterations = static_cast<int>(summary.iterations.size()) - 1;
+    const int huber_iterations =
+        static_cast<int>(summary.iterations.size()) - 1;
     loss->Reset(new ceres::TukeyLoss(options.reject_sigma),
                 ceres::TAKE_OWNERSHIP);
     ceres::Solve(solver, &problem, &summary);
@@ -1099,21 +1100,6 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
         calib_tangent.push_back(1);
       }
     }
-    std::vector<std::pair<const double*, const double*>> pairs;
-    for (size_t a = 0; a < calib_blocks.size(); ++a) {
-      for (size_t b = a; b < calib_blocks.size(); ++b) {
-        pairs.emplace_back(calib_blocks[a], calib_blocks[b]);
-      }
-    }
-    if (single_shooting) {
-      pairs.emplace_back(x0_scaled.data(), x0_scaled.data());
-      pairs.emplace_back(x0_scaled.data(), a_scaled.data());
-      pairs.emplace_back(a_scaled.data(), a_scaled.data());
-    } else {
-      for (int k = 0; k < n; ++k) {
-        pairs.emplace_back(states[k].data(), states[k].data());
-      }
-    }
     // Single shooting: the calibration and [x0, a], with every other free
     // block (the per-frame attitude nuisance) marginalised by the Schur
     // complement (MarginalCovariance); otherwise the per-frame states are
@@ -1126,6 +1112,15 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
       result.covariance_ok =
           marginal.Compute(globals, options.threads, &problem);
     } else {
+      std::vector<std::pair<const double*, const double*>> pairs;
+      for (size_t a = 0; a < calib_blocks.size(); ++a) {
+        for (size_t b = a; b < calib_blocks.size(); ++b) {
+          pairs.emplace_back(calib_blocks[a], calib_blocks[b]);
+        }
+      }
+      for (int k = 0; k < n; ++k) {
+        pairs.emplace_back(states[k].data(), states[k].data());
+      }
       result.covariance_ok = covariance.Compute(pairs, &problem);
     }
     auto covariance_block = [&](const double* a, const double* b, double* out) {

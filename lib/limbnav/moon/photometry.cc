@@ -245,7 +245,7 @@ double Photometry::RadianceFactor(double mu0,
     case ReflectanceModel::kLunarLambert: {
       double af = 0.0, l = 0.0;
       LunarLambertTerms(phase_rad, &af, &l);
-      return af * (2.0 * l * mu0 / (mu0 + mu) + (1.0 - l) * mu0);
+      return LunarLambertFromTerms(af, l, mu0, mu);
     }
   }
   return 0.0;

@@ -175,6 +175,17 @@ class Photometry {
   bool LunarLambertTerms(double phase_rad,
                          double* albedo_f,
                          double* weight_l) const;
+  // The lunar-Lambert radiance factor from those terms (0 unless mu0 and
+  // mu are > 0): RadianceFactor's own arithmetic, for callers that hoist
+  // the terms out of a loop over one phase angle.
+  static double LunarLambertFromTerms(double albedo_f,
+                                      double weight_l,
+                                      double mu0,
+                                      double mu) {
+    if (!(mu0 > 0.0) || !(mu > 0.0)) return 0.0;
+    return albedo_f *
+           (2.0 * weight_l * mu0 / (mu0 + mu) + (1.0 - weight_l) * mu0);
+  }
 
  private:
   PhotometryOptions options_;

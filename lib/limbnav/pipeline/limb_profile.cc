@@ -17,9 +17,9 @@ void LimbProfileOptions::Check() const {
   LIMBNAV_REQUIRE(samples_per_axis >= 1 && samples_per_axis <= 16,
                   "limb profile: samples_per_axis must be in [1, 16], got "
                       << samples_per_axis);
-  LIMBNAV_REQUIRE(std::isfinite(max_correction_px) && max_correction_px > 0.0,
-                  "limb profile: max_correction_px must be > 0, got "
-                      << max_correction_px);
+  LIMBNAV_REQUIRE(
+      std::isfinite(max_correction_px) && max_correction_px > 0.0,
+      "limb profile: max_correction_px must be > 0, got " << max_correction_px);
 }
 
 namespace internal {
@@ -80,10 +80,7 @@ cv::Mat SynthesizeLimbWindow(int row0,
         (dx * kx + dy * ky) / (radius * std::sqrt(1.0 - de * de / dist2)) -
         mu * es;
     if (!lunar_lambert) return photometry.RadianceFactor(mu0, mu, phase_rad);
-    // Photometry::RadianceFactor's lunar-Lambert arithmetic.
-    if (!(mu0 > 0.0)) return 0.0;
-    return albedo_f *
-           (2.0 * weight_l * mu0 / (mu0 + mu) + (1.0 - weight_l) * mu0);
+    return Photometry::LunarLambertFromTerms(albedo_f, weight_l, mu0, mu);
   };
   const int pad =
       psf_sigma_px > 0.0 ? static_cast<int>(std::ceil(4.0 * psf_sigma_px)) : 0;
@@ -217,8 +214,7 @@ LimbProfileCorrection CorrectLimbProfile(const std::vector<Window>& windows,
       const int v = static_cast<int>(std::lround(p.y())) - w.row0;
       const ZernikeEdge edge = refiner.Refine(synthetic, u, v, curvature);
       if (edge.status != ZernikeEdgeStatus::kOk) continue;
-      const Eigen::Vector2d q =
-          edge.point_px + Eigen::Vector2d(w.col0, w.row0);
+      const Eigen::Vector2d q = edge.point_px + Eigen::Vector2d(w.col0, w.row0);
       const double delta = (q - c).norm() - circle_px.radius_px;
       if (!(std::abs(delta) <= options.max_correction_px)) continue;
       const Eigen::Vector2d radial = (p - c).normalized();
