@@ -157,15 +157,7 @@ void RequireReplaceableOutputDir(const std::filesystem::path& out,
 
 BatchSetup BatchSetupFromFlags(const char* command) {
   RequireNoPositionalArgs(command);
-  LIMBNAV_REQUIRE(!FLAGS_dataset.empty(),
-                  "--dataset: a dataset directory is required");
-  LIMBNAV_REQUIRE(
-      !FLAGS_images.empty() && FLAGS_images.find('/') == std::string::npos,
-      "--images: expected an image set's folder name, got '" << FLAGS_images
-                                                             << "'");
-  LIMBNAV_REQUIRE(
-      FLAGS_config == "paper" || FLAGS_config == "default",
-      "--config: expected paper or default, got '" << FLAGS_config << "'");
+  RequireDatasetImagesConfig(FLAGS_dataset, FLAGS_images, FLAGS_config);
   LIMBNAV_REQUIRE(FLAGS_acc_segment_h > 0.0,
                   "--acc_segment_h: must be > 0, got " << FLAGS_acc_segment_h);
   namespace fs = std::filesystem;

@@ -61,6 +61,19 @@ Scenario ScenarioFromFlag(const std::string& path) {
   return path.empty() ? DefaultScenario() : LoadScenarioFile(path);
 }
 
+void RequireDatasetImagesConfig(const std::string& dataset,
+                                const std::string& images,
+                                const std::string& config) {
+  LIMBNAV_REQUIRE(!dataset.empty(),
+                  "--dataset: a dataset directory is required");
+  LIMBNAV_REQUIRE(!images.empty() && images.find('/') == std::string::npos,
+                  "--images: expected an image set's folder name, got '"
+                      << images << "'");
+  LIMBNAV_REQUIRE(config == "paper" || config == "default",
+                  "--config: expected paper or default, got '" << config
+                                                               << "'");
+}
+
 void RequireNoPositionalArgs(const char* command) {
   LIMBNAV_REQUIRE(PositionalArgs().empty(),
                   "unexpected argument '" << PositionalArgs().front()

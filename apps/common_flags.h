@@ -19,6 +19,12 @@ namespace limbnav {
 Scenario ScenarioFromFlag(const std::string& path);
 // Refuses positional arguments (all inputs are flags).
 void RequireNoPositionalArgs(const char* command);
+// Checks the flags that name a dataset's processed result: --dataset set,
+// --images a folder name (no '/'), --config paper or default; throws
+// limbnav::Error naming the flag.
+void RequireDatasetImagesConfig(const std::string& dataset,
+                                const std::string& images,
+                                const std::string& config);
 // --covariance_from_points: 1 yes, 0 no, -1 auto (the configuration's
 // choice: yes for default, no for paper). Throws limbnav::Error for any
 // other value.

@@ -47,15 +47,7 @@ namespace limbnav {
 
 int FilterMain() {
   RequireNoPositionalArgs("filter");
-  LIMBNAV_REQUIRE(!FLAGS_dataset.empty(),
-                  "--dataset: a dataset directory is required");
-  LIMBNAV_REQUIRE(
-      !FLAGS_images.empty() && FLAGS_images.find('/') == std::string::npos,
-      "--images: expected an image set's folder name, got '" << FLAGS_images
-                                                             << "'");
-  LIMBNAV_REQUIRE(
-      FLAGS_config == "paper" || FLAGS_config == "default",
-      "--config: expected paper or default, got '" << FLAGS_config << "'");
+  RequireDatasetImagesConfig(FLAGS_dataset, FLAGS_images, FLAGS_config);
   const std::filesystem::path dir(FLAGS_dataset);
   const std::filesystem::path results =
       dir / "results" / (FLAGS_images + "-" + FLAGS_config);
