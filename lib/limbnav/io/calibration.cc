@@ -123,14 +123,16 @@ void SensorCalibration::Check() const {
       moon.shape == "lola_dem" || moon.shape == "sphere",
       "moon.shape: must be lola_dem or sphere, got '" << moon.shape << "'");
   LIMBNAV_REQUIRE(
-      std::isfinite(limb.radius_bias_px) && std::abs(limb.radius_bias_px) < 5.0,
-      "limb.radius_bias_px: must be finite and within 5 px, got "
-          << limb.radius_bias_px);
+      std::isfinite(limb.radius_bias_px) &&
+          std::abs(limb.radius_bias_px) < LimbCalibration::kMaxCorrectionPx,
+      "limb.radius_bias_px: must be finite and within "
+          << LimbCalibration::kMaxCorrectionPx << " px, got " << limb.radius_bias_px);
   require_non_negative(limb.radius_bias_sigma_px, "limb.radius_bias_sigma_px");
   LIMBNAV_REQUIRE(
-      std::isfinite(limb.sun_offset_px) && std::abs(limb.sun_offset_px) < 5.0,
-      "limb.sun_offset_px: must be finite and within 5 px, got "
-          << limb.sun_offset_px);
+      std::isfinite(limb.sun_offset_px) &&
+          std::abs(limb.sun_offset_px) < LimbCalibration::kMaxCorrectionPx,
+      "limb.sun_offset_px: must be finite and within "
+          << LimbCalibration::kMaxCorrectionPx << " px, got " << limb.sun_offset_px);
   require_non_negative(limb.sun_offset_sigma_px, "limb.sun_offset_sigma_px");
   const CalibrationUncertainty& u = uncertainty;
   require_non_negative(u.focal_length_px, "uncertainty.focal_length_px");

@@ -106,6 +106,10 @@ struct MoonModelCalibration {
 //   the lit arc unevenly, which shifts the centre towards or away from the
 //   Sun.
 struct LimbCalibration {
+  // Larger corrections [px] are refused (by the file reader and by
+  // LimbChainOptions::Check): they are not a calibration of a limb chain
+  // but a wrong file or unit.
+  static constexpr double kMaxCorrectionPx = 5.0;
   double radius_bias_px = 0.0;
   double radius_bias_sigma_px = 0.0;
   double sun_offset_px = 0.0;

@@ -131,13 +131,15 @@ void LimbChainOptions::Check() const {
   LIMBNAV_REQUIRE(std::isfinite(moon_radius_km) && moon_radius_km > 0.0,
                   "limb chain: moon_radius_km must be > 0");
   LIMBNAV_REQUIRE(
-      std::isfinite(limb_radius_bias_px) && std::abs(limb_radius_bias_px) < 5.0,
-      "limb chain: limb_radius_bias_px must be finite and within 5 px, got "
-          << limb_radius_bias_px);
+      std::isfinite(limb_radius_bias_px) &&
+          std::abs(limb_radius_bias_px) < LimbCalibration::kMaxCorrectionPx,
+      "limb chain: limb_radius_bias_px must be finite and within "
+          << LimbCalibration::kMaxCorrectionPx << " px, got " << limb_radius_bias_px);
   LIMBNAV_REQUIRE(
-      std::isfinite(limb_sun_offset_px) && std::abs(limb_sun_offset_px) < 5.0,
-      "limb chain: limb_sun_offset_px must be finite and within 5 px, got "
-          << limb_sun_offset_px);
+      std::isfinite(limb_sun_offset_px) &&
+          std::abs(limb_sun_offset_px) < LimbCalibration::kMaxCorrectionPx,
+      "limb chain: limb_sun_offset_px must be finite and within "
+          << LimbCalibration::kMaxCorrectionPx << " px, got " << limb_sun_offset_px);
   LIMBNAV_REQUIRE(std::isfinite(quality.core_run_fraction) &&
                       quality.core_run_fraction > 0.0 &&
                       quality.core_run_fraction < 1.0,
