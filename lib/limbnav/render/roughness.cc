@@ -181,15 +181,22 @@ SubPostRoughness::SubPostRoughness(const RoughnessOptions& options)
   for (int k = 0; k < k_count; ++k) {
     const double lambda = lambda_max * std::ldexp(1.0, -k);
     const double spacing_km = 0.5 * lambda;
-    Eigen::Quaterniond q(StandardNormal(&rng),
-                         StandardNormal(&rng),
-                         StandardNormal(&rng),
-                         StandardNormal(&rng));
+    // One draw per statement: the order of a call's arguments is
+    // unspecified, so draws inside one call differed between compilers.
+    // This is the order GCC used (last argument first), which rendered the
+    // datasets measured so far.
+    const double qz = StandardNormal(&rng);
+    const double qy = StandardNormal(&rng);
+    const double qx = StandardNormal(&rng);
+    const double qw = StandardNormal(&rng);
+    Eigen::Quaterniond q(qw, qx, qy, qz);
     q.normalize();
     Octave octave;
     octave.rotation = q.toRotationMatrix() / spacing_km;
-    octave.offset = Eigen::Vector3d(
-        1e3 * Uniform01(&rng), 1e3 * Uniform01(&rng), 1e3 * Uniform01(&rng));
+    const double oz = 1e3 * Uniform01(&rng);
+    const double oy = 1e3 * Uniform01(&rng);
+    const double ox = 1e3 * Uniform01(&rng);
+    octave.offset = Eigen::Vector3d(ox, oy, oz);
     octave.amplitude_km = rms_km * weights[k] / std::sqrt(sum2) / sigma_n;
     octave.salt =
         DeriveSeed(options_.seed, static_cast<uint64_t>(k) + 1, kLatticeSalt);
