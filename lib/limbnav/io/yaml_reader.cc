@@ -121,7 +121,17 @@ bool YamlNode::GetBool(const std::string& key) const {
 }
 
 std::string YamlNode::GetString(const std::string& key) const {
-  return Scalar(key).Scalar();
+  const std::string text = Scalar(key).Scalar();
+  // The strings of these files are names and paths. A control character
+  // (a NUL, a tab) is no part of either, and a value with one did not
+  // survive being written and read again (fuzz_scenario found a NUL).
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    LIMBNAV_REQUIRE(c >= 0x20 && c != 0x7f,
+                    Where(key) << ": control character (byte " << int{c}
+                               << ") at position " << i << " of the value");
+  }
+  return text;
 }
 
 std::vector<double> YamlNode::GetDoubleList(const std::string& key) const {

@@ -69,6 +69,22 @@ TEST(YamlNode, ErrorsNameFileLineAndField) {
             std::string::npos);
 }
 
+// Names and paths hold no control characters: a NUL or a tab inside a
+// (quoted) value is refused with the field's name, and the same value without
+// it reads back.
+TEST(YamlNode, ControlCharactersInStringsAreRefused) {
+  const std::string nul = std::string("path: \"a/b.dat ") + '\0' + " \"\n";
+  EXPECT_NE(ErrorOf([&] { YamlNode::Parse(nul, "s.yaml").GetString("path"); })
+                .find("path: control character (byte 0) at position 8"),
+            std::string::npos);
+  EXPECT_NE(
+      ErrorOf([] { YamlNode::Parse("p: \"a\tb\"\n", "s.yaml").GetString("p"); })
+          .find("control character (byte 9)"),
+      std::string::npos);
+  EXPECT_EQ(YamlNode::Parse("path: \"a/b.dat\"\n", "s.yaml").GetString("path"),
+            "a/b.dat");
+}
+
 TEST(YamlNode, UnknownKeyIsReported) {
   const YamlNode root = YamlNode::Parse("a: 1\nb: 2\n", "s.yaml");
   root.GetInt("a");
