@@ -1,5 +1,6 @@
 #include "limbnav/io/yaml_reader.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -28,6 +29,13 @@ YamlNode::YamlNode(YAML::Node node,
       used_(std::make_shared<std::set<std::string>>()) {}
 
 YamlNode YamlNode::Parse(const std::string& text, const std::string& source) {
+  // yaml-cpp ends the document at a NUL byte without a word: whatever follows
+  // it would be silently ignored (fuzz_scenario found it).
+  const std::size_t nul = text.find('\0');
+  LIMBNAV_REQUIRE(
+      nul == std::string::npos,
+      source << ":" << 1 + std::count(text.begin(), text.begin() + nul, '\n')
+             << ": a NUL byte (byte " << nul << "): not a text file");
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -122,15 +130,19 @@ bool YamlNode::GetBool(const std::string& key) const {
 
 std::string YamlNode::GetString(const std::string& key) const {
   const std::string text = Scalar(key).Scalar();
-  // The strings of these files are names and paths. A control character
-  // (a NUL, a tab) is no part of either, and a value with one did not
-  // survive being written and read again (fuzz_scenario found a NUL).
+  // The strings of these files are names and paths: a control character
+  // (a tab, a line feed) is no part of either, nor is a space at either
+  // end, which would not survive being written and read again as a plain
+  // scalar (fuzz_scenario found one).
   for (std::size_t i = 0; i < text.size(); ++i) {
     const auto c = static_cast<unsigned char>(text[i]);
     LIMBNAV_REQUIRE(c >= 0x20 && c != 0x7f,
                     Where(key) << ": control character (byte " << int{c}
                                << ") at position " << i << " of the value");
   }
+  LIMBNAV_REQUIRE(text.empty() || (text.front() != ' ' && text.back() != ' '),
+                  Where(key)
+                      << ": a space at the start or end of '" << text << "'");
   return text;
 }
 

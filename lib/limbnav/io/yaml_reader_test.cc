@@ -69,18 +69,25 @@ TEST(YamlNode, ErrorsNameFileLineAndField) {
             std::string::npos);
 }
 
-// Names and paths hold no control characters: a NUL or a tab inside a
-// (quoted) value is refused with the field's name, and the same value without
-// it reads back.
-TEST(YamlNode, ControlCharactersInStringsAreRefused) {
-  const std::string nul = std::string("path: \"a/b.dat ") + '\0' + " \"\n";
-  EXPECT_NE(ErrorOf([&] { YamlNode::Parse(nul, "s.yaml").GetString("path"); })
-                .find("path: control character (byte 0) at position 8"),
+// A NUL byte ends yaml-cpp's document early (what follows it would be
+// ignored): the file is refused, naming its line. Names and paths hold no
+// control character and no space at either end: such a value is refused with
+// the field's name, and the same value without it reads back.
+TEST(YamlNode, NulBytesAndControlCharactersAreRefused) {
+  const std::string nul =
+      std::string("a: 1\npath: a/b.dat ") + '\0' + "\nb: 2\n";
+  EXPECT_NE(ErrorOf([&] {
+              YamlNode::Parse(nul, "s.yaml");
+            }).find("s.yaml:2: a NUL byte (byte 19)"),
             std::string::npos);
-  EXPECT_NE(
-      ErrorOf([] { YamlNode::Parse("p: \"a\tb\"\n", "s.yaml").GetString("p"); })
-          .find("control character (byte 9)"),
-      std::string::npos);
+  EXPECT_NE(ErrorOf([] {
+              YamlNode::Parse("p: \"a\tb\"\n", "s.yaml").GetString("p");
+            }).find("p: control character (byte 9) at position 1"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([] {
+              YamlNode::Parse("p: \"a/b \"\n", "s.yaml").GetString("p");
+            }).find("p: a space at the start or end of 'a/b '"),
+            std::string::npos);
   EXPECT_EQ(YamlNode::Parse("path: \"a/b.dat\"\n", "s.yaml").GetString("path"),
             "a/b.dat");
 }
