@@ -345,6 +345,10 @@ double LunarDem::RadiusKmAt(const Eigen::Vector3d& p_in_body) const {
   return RadiusKm(lat, lon);
 }
 
+double LunarDem::RadiusKmAt(const GridPoint& where) const {
+  return offset_km_ + InterpolateHeight(where.line, where.sample);
+}
+
 void LunarDem::BuildBlocks(int level, int block) {
   BlockLevel& b = levels_[level];
   // Blocks must tile the longitudes exactly for the wrap-around dilation.
@@ -578,6 +582,16 @@ double LunarDem::LocalMaxRadiusKm(const Eigen::Vector3d& p_in_body,
   GridCoordinates(lat, lon, &line, &sample);
   return LevelMax(
       std::clamp(level, 0, kBlockLevels - 1), line, sample, safe_km, nullptr);
+}
+
+double LunarDem::LocalMaxRadiusKm(const GridPoint& where,
+                                  int level,
+                                  double* safe_km) const {
+  return LevelMax(std::clamp(level, 0, kBlockLevels - 1),
+                  where.line,
+                  where.sample,
+                  safe_km,
+                  nullptr);
 }
 
 }  // namespace limbnav

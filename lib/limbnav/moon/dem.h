@@ -94,6 +94,13 @@ class LunarDem {
     double sample = 0.0;
   };
   GridPoint Locate(const Eigen::Vector3d& p_in_body) const;
+  // RadiusKmAt and LocalMaxRadiusKm of a direction already located: the
+  // same values (RadiusKmAt(p) == RadiusKmAt(Locate(p)) exactly) without a
+  // second conversion to latitude and longitude.
+  double RadiusKmAt(const GridPoint& where) const;
+  double LocalMaxRadiusKm(const GridPoint& where,
+                          int level,
+                          double* safe_km) const;
 
   // Radius [km] and outward unit normal of the surface in the direction of
   // p_in_body. The normal is that of the height field with the gradient

@@ -222,6 +222,28 @@ TEST(LunarDem, LocalMaximumBoundsTheSurfaceWithinTheSafeDistance) {
   EXPECT_GT(checked, 30000);
 }
 
+TEST(LunarDem, LocatedDirectionGivesTheSameRadiusAndBound) {
+  // The grid-point overloads against the vector ones, which convert the
+  // direction themselves: equal to the last bit, at any scale of the vector
+  // (LatLon is scale-free), both block levels, near the poles too.
+  const LunarDem& dem = Dem();
+  std::mt19937_64 rng(17);
+  std::normal_distribution<double> normal;
+  for (int k = 0; k < 2000; ++k) {
+    Eigen::Vector3d p(normal(rng), normal(rng), normal(rng));
+    if (k % 10 == 0) p.z() = 40.0 * (k % 20 == 0 ? 1.0 : -1.0);
+    const LunarDem::GridPoint where = dem.Locate(p);
+    ASSERT_EQ(dem.RadiusKmAt(where), dem.RadiusKmAt(p)) << k;
+    for (int level = 0; level < LunarDem::kBlockLevels; ++level) {
+      double safe_vector_km = -1.0, safe_grid_km = -2.0;
+      const double bound_vector = dem.LocalMaxRadiusKm(p, level, &safe_vector_km);
+      const double bound_grid = dem.LocalMaxRadiusKm(where, level, &safe_grid_km);
+      ASSERT_EQ(bound_grid, bound_vector) << k << " level " << level;
+      ASSERT_EQ(safe_grid_km, safe_vector_km) << k << " level " << level;
+    }
+  }
+}
+
 TEST(LunarDem, RaysDeclaredEscapingReallyEscape) {
   const LunarDem& dem = Dem();
   std::mt19937_64 rng(13);

@@ -16,7 +16,7 @@ namespace {
 
 // The plane of one limb direction: beta(q(psi)) of the header comment,
 // with the plane's axes also in the Moon-fixed frame so that a sample costs
-// one sincos and one map lookup.
+// one conversion to the map's grid and one interpolation.
 class SilhouettePlane {
  public:
   SilhouettePlane(const LimbTerrainFrame& terrain,
@@ -29,19 +29,19 @@ class SilhouettePlane {
         t_fixed_(terrain.moon_fixed_from_cam * t),
         e_fixed_(terrain.moon_fixed_from_cam * e) {}
 
-  // Moon-fixed unit vector u(psi), given cos(psi) and sin(psi).
-  Eigen::Vector3d DirectionFixed(double c, double s) const {
-    return c * t_fixed_ - s * e_fixed_;
+  // The map's grid point of u(psi), given cos(psi) and sin(psi).
+  LunarDem::GridPoint Locate(double c, double s) const {
+    return dem_.Locate(c * t_fixed_ - s * e_fixed_);
   }
   // tan(beta) of the terrain point at psi (beta < 90 deg, so the tangent
-  // orders the angles), given cos(psi) and sin(psi).
-  double TanAngle(double c, double s) const {
-    const double r_km = dem_.RadiusKmAt(c * t_fixed_ - s * e_fixed_);
+  // orders the angles), given cos(psi), sin(psi) and Locate(c, s).
+  double TanAngle(double c, double s, const LunarDem::GridPoint& where) const {
+    const double r_km = dem_.RadiusKmAt(where);
     // q = m + r u, u = c t - s e: q.t = m.t + r c, q.e = m.e - r s.
     return (m_dot_t_ + r_km * c) / (m_dot_e_ - r_km * s);
   }
-  double TanAngle(double psi) const {
-    return TanAngle(std::cos(psi), std::sin(psi));
+  double TanAngle(double c, double s) const {
+    return TanAngle(c, s, Locate(c, s));
   }
 
  private:
@@ -51,6 +51,30 @@ class SilhouettePlane {
 };
 
 }  // namespace
+
+namespace internal {
+
+void SinCosSmallAngle(double d, double* sin_d, double* cos_d) {
+  // Taylor series to d^11 and d^12, in Horner form; for |d| <= 0.1 the
+  // first omitted terms are d^13/13! < 2e-23 and d^14/14! < 2e-25.
+  const double d2 = d * d;
+  *sin_d =
+      d * (1.0 -
+           d2 / 6.0 *
+               (1.0 - d2 / 20.0 *
+                          (1.0 - d2 / 42.0 *
+                                     (1.0 - d2 / 72.0 * (1.0 - d2 / 110.0)))));
+  *cos_d =
+      1.0 -
+      d2 / 2.0 *
+          (1.0 -
+           d2 / 12.0 *
+               (1.0 - d2 / 30.0 *
+                          (1.0 - d2 / 56.0 *
+                                     (1.0 - d2 / 90.0 * (1.0 - d2 / 132.0)))));
+}
+
+}  // namespace internal
 
 void LimbTopographyOptions::Check() const {
   LIMBNAV_REQUIRE(
@@ -78,11 +102,12 @@ double SilhouetteExcessRad(const LimbTerrainFrame& terrain,
   // r cos(psi - beta) > rho sin(beta) (its distance from the line, in the
   // plane), so a side ends where even R_max fails that test for the best
   // line so far, and samples whose map block bound (LunarDem::
-  // LocalMaxRadiusKm, level 0) fails it are skipped.
+  // LocalMaxRadiusKm) fails it are skipped.
   const SilhouettePlane plane(terrain, moon_in_cam_km, e, t_cam);
   const LunarDem& dem = *terrain.dem;
   const double r_max = dem.MaxRadiusKm();
   const double r_min = dem.MinRadiusKm();
+  const double step = options.step_rad;
   // The coarse samples psi_k = beta0 +- k step take their cos and sin by
   // rotation, (c, s) <- (c cos h - s sin h, s cos h + c sin h), h = +-step
   // (the sum formulas; the rounding error grows by about 1e-16 a step, so
@@ -92,64 +117,113 @@ double SilhouetteExcessRad(const LimbTerrainFrame& terrain,
   // cos(atan b) = 1 / sqrt(1 + b^2) and sin(atan b) = b cos(atan b):
   // no trigonometric call per sample.
   const double cos_beta0 = std::cos(beta0), sin_beta0 = std::sin(beta0);
-  const double cos_step = std::cos(options.step_rad);
-  const double sin_step = std::sin(options.step_rad);
+  const double cos_step = std::cos(step);
+  const double sin_step = std::sin(step);
   double best_tan = plane.TanAngle(cos_beta0, sin_beta0);
-  double best_psi = beta0;
+  double cos_best_psi = cos_beta0, sin_best_psi = sin_beta0;
   double cos_best = 1.0 / std::sqrt(1.0 + best_tan * best_tan);
   double sin_best = best_tan * cos_best;
   double line_km = rho * sin_best;
-  const int n_max = static_cast<int>(std::ceil(1.0 / options.step_rad));
+  const int n_max = static_cast<int>(std::ceil(1.0 / step));
   for (int sign : {-1, 1}) {
-    double bound_km = r_max;
-    double bound_until = beta0;  // the bound holds up to here
+    // The bounds of both block levels, fetched together at one sample, and
+    // the psi up to which each holds.
+    double bound0_km = r_max, until0 = beta0;
+    double bound1_km = r_max, until1 = beta0;
     bool have_bound = false;
+    bool jumped = false;
     double c = cos_beta0, s = sin_beta0;
     const double sin_h = sign * sin_step;
     for (int k = 1; k <= n_max; ++k) {
-      const double psi = beta0 + sign * k * options.step_rad;
-      const double c_next = c * cos_step - s * sin_h;
-      s = s * cos_step + c * sin_h;
-      c = c_next;
+      const double psi = beta0 + sign * k * step;
+      if (jumped) {
+        c = std::cos(psi);
+        s = std::sin(psi);
+        jumped = false;
+      } else {
+        const double c_next = c * cos_step - s * sin_h;
+        s = s * cos_step + c * sin_h;
+        c = c_next;
+      }
       const double cos_delta = c * cos_best + s * sin_best;
       if (r_max * cos_delta < line_km) break;
-      if (!have_bound || sign * (psi - bound_until) > 0.0) {
-        double safe_km = 0.0;
-        bound_km = dem.LocalMaxRadiusKm(
-            r_min * plane.DirectionFixed(c, s), 0, &safe_km);
-        bound_until = psi + sign * safe_km / r_min;
+      LunarDem::GridPoint where;
+      bool located = false;
+      if (!have_bound || sign * (psi - until0) > 0.0) {
+        where = plane.Locate(c, s);
+        located = true;
+        double safe0_km = 0.0, safe1_km = 0.0;
+        bound0_km = dem.LocalMaxRadiusKm(where, 0, &safe0_km);
+        bound1_km = dem.LocalMaxRadiusKm(where, 1, &safe1_km);
+        until0 = psi + sign * safe0_km / r_min;
+        until1 = psi + sign * safe1_km / r_min;
         have_bound = true;
       }
-      if (bound_km * cos_delta < line_km) continue;
-      const double b = plane.TanAngle(c, s);
+      if (bound0_km * cos_delta < line_km) {
+        // Receding from the best line (sign (psi - beta_best) >= 0, from
+        // sin(psi - beta_best) = s cos_best - c sin_best), |delta| only
+        // grows, and line_km cannot fall, so every sample up to where a
+        // failing bound holds fails too: jump past it (the larger reach
+        // of the two levels that fail). Approaching, test each sample.
+        if (sign * (s * cos_best - c * sin_best) >= 0.0) {
+          double until = until0;
+          if (bound1_km * cos_delta < line_km && sign * (until1 - until0) > 0) {
+            until = until1;
+          }
+          int k_last = std::min(
+              n_max, static_cast<int>(std::floor(sign * (until - beta0) / step)));
+          // The last sample still inside [psi, until], as the sample's own
+          // psi is computed (guards the rounding of the division).
+          while (k_last > k && sign * (beta0 + sign * k_last * step - until) > 0.0) {
+            --k_last;
+          }
+          if (k_last > k) {
+            k = k_last;
+            jumped = true;
+          }
+        }
+        continue;
+      }
+      if (!located) where = plane.Locate(c, s);
+      const double b = plane.TanAngle(c, s, where);
       if (b > best_tan) {
         best_tan = b;
-        best_psi = psi;
+        cos_best_psi = c;
+        sin_best_psi = s;
         cos_best = 1.0 / std::sqrt(1.0 + best_tan * best_tan);
         sin_best = best_tan * cos_best;
         line_km = rho * sin_best;
       }
     }
   }
-  // Golden-section refinement on [best_psi - step, best_psi + step].
+  // Golden-section refinement on [psi_best - step, psi_best + step] (the
+  // best coarse sample), in offsets d from psi_best: cos and sin of
+  // psi_best + d by the sum formulas from the best sample's and d's (a
+  // short Taylor series, internal::SinCosSmallAngle).
+  auto tan_at = [&](double d) {
+    double sin_d, cos_d;
+    internal::SinCosSmallAngle(d, &sin_d, &cos_d);
+    return plane.TanAngle(cos_best_psi * cos_d - sin_best_psi * sin_d,
+                          sin_best_psi * cos_d + cos_best_psi * sin_d);
+  };
   constexpr double kInvPhi = 0.6180339887498949;
-  double lo = best_psi - options.step_rad, hi = best_psi + options.step_rad;
+  double lo = -step, hi = step;
   double x1 = hi - kInvPhi * (hi - lo), x2 = lo + kInvPhi * (hi - lo);
-  double f1 = plane.TanAngle(x1);
-  double f2 = plane.TanAngle(x2);
+  double f1 = tan_at(x1);
+  double f2 = tan_at(x2);
   while (hi - lo > options.fine_step_rad) {
     if (f1 > f2) {
       hi = x2;
       x2 = x1;
       f2 = f1;
       x1 = hi - kInvPhi * (hi - lo);
-      f1 = plane.TanAngle(x1);
+      f1 = tan_at(x1);
     } else {
       lo = x1;
       x1 = x2;
       f1 = f2;
       x2 = lo + kInvPhi * (hi - lo);
-      f2 = plane.TanAngle(x2);
+      f2 = tan_at(x2);
     }
   }
   const double best = std::atan(std::max({best_tan, f1, f2}));

@@ -23,7 +23,9 @@
 // the plane), so the search goes outwards from psi = beta_0 on both sides
 // until R_max, the map's highest radius, fails that test for the best line
 // so far, skipping samples whose map block bound (LunarDem::
-// LocalMaxRadiusKm) fails it; the coarse search (step_rad) is followed by a
+// LocalMaxRadiusKm) fails it, and jumping, when the samples recede from the
+// best line, past the whole reach of a block bound (4 x 4 or 16 x 16 posts)
+// that fails it; the coarse search (step_rad) is followed by a
 // golden-section refinement of the best sample to fine_step_rad. The
 // correction rotates s in its plane by beta_0 - beta_t:
 //   s' = cos(gamma + beta_0 - beta_t) e + sin(gamma + beta_0 - beta_t) t,
@@ -108,6 +110,13 @@ double SilhouetteExcessRad(const LimbTerrainFrame& terrain,
                            const Eigen::Vector3d& t_cam,
                            double radius_km,
                            const LimbTopographyOptions& options);
+
+namespace internal {
+// sin(d) and cos(d) for |d| <= 0.1 (the search's offsets from a sample,
+// at most step_rad < 0.1) to the rounding of the result, by their Taylor
+// series.
+void SinCosSmallAngle(double d, double* sin_d, double* cos_d);
+}  // namespace internal
 
 struct LimbTopographyStats {
   // False when the first estimate is unusable (not finite, or within 1% of

@@ -96,7 +96,9 @@ TEST(LimbTopography, SilhouetteMatchesRayMarching) {
 
 // The search as it was before the coarse samples took their cos and sin
 // by rotation (std::cos and std::sin at every sample, the test angle by
-// atan of the best tangent): the same samples, the same refinement.
+// atan of the best tangent), before it jumped past failing block bounds
+// and before the refinement's cos and sin came from a series: the same
+// candidate samples, the same refinement, each sample tested on its own.
 double SilhouetteExcessBySampleTrig(const LimbTerrainFrame& terrain,
                                     const Eigen::Vector3d& m,
                                     const Eigen::Vector3d& t,
@@ -196,6 +198,64 @@ TEST(LimbTopography, RotatedSamplesMatchTheSampleTrigSearch) {
   }
   EXPECT_LT(worst_rad, 1e-12);
   EXPECT_GT(largest_excess_rad, 1e-5);  // the terrain does stand out
+}
+
+TEST(LimbTopography, SmallAngleSinCosMatchesLibm) {
+  // |d| <= 0.1: the series' truncation is under 2e-23, so what is left is
+  // rounding: at most two units in the last place of values near 1
+  // (1.1e-16 each).
+  double worst = 0.0;
+  for (int k = -2000; k <= 2000; ++k) {
+    const double d = 0.1 * k / 2000.0 + 1e-7 * std::sin(k);
+    double sin_d, cos_d;
+    internal::SinCosSmallAngle(d, &sin_d, &cos_d);
+    worst = std::max(worst, std::abs(sin_d - std::sin(d)));
+    worst = std::max(worst, std::abs(cos_d - std::cos(d)));
+  }
+  EXPECT_LT(worst, 2.3e-16);
+}
+
+// The jumps past failing block bounds and the refinement's series change
+// which work is done, not which samples can win: on 4000 random rays, with
+// the default steps and coarser ones (more jumps across fewer samples, and
+// refinement offsets up to 0.02 rad), the search gives what the search
+// with std::cos / std::sin at every sample and no jumps gives, to 1e-12 rad.
+TEST(LimbTopography, JumpingSearchMatchesTheSampleTrigSearch) {
+  const std::shared_ptr<const LunarDem> dem = NavigationShapeModel();
+  LimbTerrainFrame terrain;
+  terrain.dem = dem.get();
+  std::mt19937_64 rng(20261223);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (const double step_rad : {0.003, 0.001, 0.02}) {
+    LimbTopographyOptions options;
+    options.step_rad = step_rad;
+    options.fine_step_rad = std::min(options.fine_step_rad, step_rad);
+    double worst_rad = 0.0, largest_excess_rad = 0.0;
+    for (int trial = 0; trial < 1500; ++trial) {
+      terrain.moon_fixed_from_cam = SomeRotation(
+          2.0 * kPi * unit(rng), kPi * unit(rng), 2.0 * kPi * unit(rng));
+      const Eigen::Vector3d m(2000.0 * (unit(rng) - 0.5),
+                              2000.0 * (unit(rng) - 0.5),
+                              30000.0 + 60000.0 * unit(rng));
+      const Eigen::Vector3d e = m.normalized();
+      const Eigen::Vector3d x = e.unitOrthogonal();
+      const Eigen::Vector3d y = e.cross(x);
+      const double th = 2.0 * kPi * unit(rng);
+      const Eigen::Vector3d t = std::cos(th) * x + std::sin(th) * y;
+      // The sphere's radius from the map's lowest to above its highest,
+      // so that the tangent point starts low, high or above all terrain.
+      const double radius_km = dem->MinRadiusKm() +
+                               (dem->MaxRadiusKm() + 2.0 - dem->MinRadiusKm()) *
+                                   unit(rng);
+      const double fast = SilhouetteExcessRad(terrain, m, t, radius_km, options);
+      const double direct =
+          SilhouetteExcessBySampleTrig(terrain, m, t, radius_km, options);
+      worst_rad = std::max(worst_rad, std::abs(fast - direct));
+      largest_excess_rad = std::max(largest_excess_rad, std::abs(direct));
+    }
+    EXPECT_LT(worst_rad, 1e-12) << "step " << step_rad;
+    EXPECT_GT(largest_excess_rad, 1e-5) << "step " << step_rad;
+  }
 }
 
 TEST(LimbTopography, CorrectedRaysGiveBackThePosition) {
