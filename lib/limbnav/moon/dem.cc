@@ -476,6 +476,13 @@ LunarDem::GridPoint LunarDem::Locate(const Eigen::Vector3d& p_in_body) const {
   return g;
 }
 
+LunarDem::GridPoint LunarDem::LocateLatLon(double lat_rad,
+                                           double lon_rad) const {
+  GridPoint g;
+  GridCoordinates(lat_rad, lon_rad, &g.line, &g.sample);
+  return g;
+}
+
 bool LunarDem::RayCertainlyEscapes(const Eigen::Vector3d& q,
                                    const Eigen::Vector3d& s,
                                    const GridPoint* where) const {

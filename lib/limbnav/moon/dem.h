@@ -94,6 +94,15 @@ class LunarDem {
     double sample = 0.0;
   };
   GridPoint Locate(const Eigen::Vector3d& p_in_body) const;
+  // Locate in two steps, for callers that find latitude and longitude
+  // another way: Locate(p) == LocateLatLon(lat, lon) exactly, with
+  // (lat, lon) from LatLonRad(p) (internal::FastAtan2, to 1e-11 rad).
+  static void LatLonRad(const Eigen::Vector3d& p_in_body,
+                        double* lat_rad,
+                        double* lon_rad) {
+    LatLon(p_in_body, lat_rad, lon_rad);
+  }
+  GridPoint LocateLatLon(double lat_rad, double lon_rad) const;
   // RadiusKmAt and LocalMaxRadiusKm of a direction already located: the
   // same values (RadiusKmAt(p) == RadiusKmAt(Locate(p)) exactly) without a
   // second conversion to latitude and longitude.

@@ -234,10 +234,19 @@ TEST(LunarDem, LocatedDirectionGivesTheSameRadiusAndBound) {
     if (k % 10 == 0) p.z() = 40.0 * (k % 20 == 0 ? 1.0 : -1.0);
     const LunarDem::GridPoint where = dem.Locate(p);
     ASSERT_EQ(dem.RadiusKmAt(where), dem.RadiusKmAt(p)) << k;
+    double lat, lon;
+    LunarDem::LatLonRad(p, &lat, &lon);
+    EXPECT_NEAR(lat, std::atan2(p.z(), std::hypot(p.x(), p.y())), 1e-11);
+    EXPECT_NEAR(lon, std::atan2(p.y(), p.x()), 1e-11);
+    const LunarDem::GridPoint two_steps = dem.LocateLatLon(lat, lon);
+    ASSERT_EQ(two_steps.line, where.line) << k;
+    ASSERT_EQ(two_steps.sample, where.sample) << k;
     for (int level = 0; level < LunarDem::kBlockLevels; ++level) {
       double safe_vector_km = -1.0, safe_grid_km = -2.0;
-      const double bound_vector = dem.LocalMaxRadiusKm(p, level, &safe_vector_km);
-      const double bound_grid = dem.LocalMaxRadiusKm(where, level, &safe_grid_km);
+      const double bound_vector =
+          dem.LocalMaxRadiusKm(p, level, &safe_vector_km);
+      const double bound_grid =
+          dem.LocalMaxRadiusKm(where, level, &safe_grid_km);
       ASSERT_EQ(bound_grid, bound_vector) << k << " level " << level;
       ASSERT_EQ(safe_grid_km, safe_vector_km) << k << " level " << level;
     }

@@ -29,9 +29,21 @@ class SilhouettePlane {
         t_fixed_(terrain.moon_fixed_from_cam * t),
         e_fixed_(terrain.moon_fixed_from_cam * e) {}
 
-  // The map's grid point of u(psi), given cos(psi) and sin(psi).
-  LunarDem::GridPoint Locate(double c, double s) const {
-    return dem_.Locate(c * t_fixed_ - s * e_fixed_);
+  // Moon-fixed unit vector u(psi), given cos(psi) and sin(psi).
+  Eigen::Vector3d DirectionFixed(double c, double s) const {
+    return c * t_fixed_ - s * e_fixed_;
+  }
+  // The map's grid point of u(psi) and its fix, from the fix of a nearby
+  // direction when that is close enough (near may be null).
+  LunarDem::GridPoint Locate(double c,
+                             double s,
+                             const internal::LatLonFix* near,
+                             internal::LatLonFix* fix) const {
+    const Eigen::Vector3d u = DirectionFixed(c, s);
+    if (near == nullptr || !internal::LatLonFixFrom(*near, u, fix)) {
+      *fix = internal::LatLonFixOf(u);
+    }
+    return dem_.LocateLatLon(fix->lat_rad, fix->lon_rad);
   }
   // tan(beta) of the terrain point at psi (beta < 90 deg, so the tangent
   // orders the angles), given cos(psi), sin(psi) and Locate(c, s).
@@ -39,9 +51,6 @@ class SilhouettePlane {
     const double r_km = dem_.RadiusKmAt(where);
     // q = m + r u, u = c t - s e: q.t = m.t + r c, q.e = m.e - r s.
     return (m_dot_t_ + r_km * c) / (m_dot_e_ - r_km * s);
-  }
-  double TanAngle(double c, double s) const {
-    return TanAngle(c, s, Locate(c, s));
   }
 
  private:
@@ -55,23 +64,26 @@ class SilhouettePlane {
 namespace internal {
 
 void SinCosSmallAngle(double d, double* sin_d, double* cos_d) {
-  // Taylor series to d^11 and d^12, in Horner form; for |d| <= 0.1 the
-  // first omitted terms are d^13/13! < 2e-23 and d^14/14! < 2e-25.
+  // Taylor series to d^11 and d^12, in Horner form (the reciprocals are
+  // constants: multiplications); for |d| <= 0.1 the first omitted terms
+  // are d^13/13! < 2e-23 and d^14/14! < 2e-25.
   const double d2 = d * d;
   *sin_d =
-      d * (1.0 -
-           d2 / 6.0 *
-               (1.0 - d2 / 20.0 *
-                          (1.0 - d2 / 42.0 *
-                                     (1.0 - d2 / 72.0 * (1.0 - d2 / 110.0)))));
+      d *
+      (1.0 - d2 * (1.0 / 6) *
+                 (1.0 - d2 * (1.0 / 20) *
+                            (1.0 - d2 * (1.0 / 42) *
+                                       (1.0 - d2 * (1.0 / 72) *
+                                                  (1.0 - d2 * (1.0 / 110))))));
   *cos_d =
       1.0 -
-      d2 / 2.0 *
+      d2 * (1.0 / 2) *
           (1.0 -
-           d2 / 12.0 *
-               (1.0 - d2 / 30.0 *
-                          (1.0 - d2 / 56.0 *
-                                     (1.0 - d2 / 90.0 * (1.0 - d2 / 132.0)))));
+           d2 * (1.0 / 12) *
+               (1.0 - d2 * (1.0 / 30) *
+                          (1.0 - d2 * (1.0 / 56) *
+                                     (1.0 - d2 * (1.0 / 90) *
+                                                (1.0 - d2 * (1.0 / 132))))));
 }
 
 }  // namespace internal
@@ -119,7 +131,10 @@ double SilhouetteExcessRad(const LimbTerrainFrame& terrain,
   const double cos_beta0 = std::cos(beta0), sin_beta0 = std::sin(beta0);
   const double cos_step = std::cos(step);
   const double sin_step = std::sin(step);
-  double best_tan = plane.TanAngle(cos_beta0, sin_beta0);
+  internal::LatLonFix fix0;
+  double best_tan = plane.TanAngle(
+      cos_beta0, sin_beta0, plane.Locate(cos_beta0, sin_beta0, nullptr, &fix0));
+  internal::LatLonFix best_fix = fix0;
   double cos_best_psi = cos_beta0, sin_best_psi = sin_beta0;
   double cos_best = 1.0 / std::sqrt(1.0 + best_tan * best_tan);
   double sin_best = best_tan * cos_best;
@@ -134,6 +149,9 @@ double SilhouetteExcessRad(const LimbTerrainFrame& terrain,
     bool jumped = false;
     double c = cos_beta0, s = sin_beta0;
     const double sin_h = sign * sin_step;
+    // The last located sample's fix and the current one's, alternating.
+    internal::LatLonFix fixes[2] = {fix0, fix0};
+    int last = 0;
     for (int k = 1; k <= n_max; ++k) {
       const double psi = beta0 + sign * k * step;
       if (jumped) {
@@ -150,7 +168,8 @@ double SilhouetteExcessRad(const LimbTerrainFrame& terrain,
       LunarDem::GridPoint where;
       bool located = false;
       if (!have_bound || sign * (psi - until0) > 0.0) {
-        where = plane.Locate(c, s);
+        where = plane.Locate(c, s, &fixes[last], &fixes[1 - last]);
+        last = 1 - last;
         located = true;
         double safe0_km = 0.0, safe1_km = 0.0;
         bound0_km = dem.LocalMaxRadiusKm(where, 0, &safe0_km);
@@ -171,25 +190,42 @@ double SilhouetteExcessRad(const LimbTerrainFrame& terrain,
             until = until1;
           }
           int k_last = std::min(
-              n_max, static_cast<int>(std::floor(sign * (until - beta0) / step)));
+              n_max,
+              static_cast<int>(std::floor(sign * (until - beta0) / step)));
           // The last sample still inside [psi, until], as the sample's own
           // psi is computed (guards the rounding of the division).
-          while (k_last > k && sign * (beta0 + sign * k_last * step - until) > 0.0) {
+          while (k_last > k &&
+                 sign * (beta0 + sign * k_last * step - until) > 0.0) {
             --k_last;
           }
           if (k_last > k) {
+            // cos and sin at the landing sample by the sum formulas when
+            // the jump is short (the series' range), else directly.
+            const double d = sign * (k_last - k) * step;
+            if (std::abs(d) <= 0.1) {
+              double sin_d, cos_d;
+              internal::SinCosSmallAngle(d, &sin_d, &cos_d);
+              const double c_next = c * cos_d - s * sin_d;
+              s = s * cos_d + c * sin_d;
+              c = c_next;
+            } else {
+              jumped = true;
+            }
             k = k_last;
-            jumped = true;
           }
         }
         continue;
       }
-      if (!located) where = plane.Locate(c, s);
+      if (!located) {
+        where = plane.Locate(c, s, &fixes[last], &fixes[1 - last]);
+        last = 1 - last;
+      }
       const double b = plane.TanAngle(c, s, where);
       if (b > best_tan) {
         best_tan = b;
         cos_best_psi = c;
         sin_best_psi = s;
+        best_fix = fixes[last];
         cos_best = 1.0 / std::sqrt(1.0 + best_tan * best_tan);
         sin_best = best_tan * cos_best;
         line_km = rho * sin_best;
@@ -203,8 +239,10 @@ double SilhouetteExcessRad(const LimbTerrainFrame& terrain,
   auto tan_at = [&](double d) {
     double sin_d, cos_d;
     internal::SinCosSmallAngle(d, &sin_d, &cos_d);
-    return plane.TanAngle(cos_best_psi * cos_d - sin_best_psi * sin_d,
-                          sin_best_psi * cos_d + cos_best_psi * sin_d);
+    const double c = cos_best_psi * cos_d - sin_best_psi * sin_d;
+    const double s = sin_best_psi * cos_d + cos_best_psi * sin_d;
+    internal::LatLonFix fix;
+    return plane.TanAngle(c, s, plane.Locate(c, s, &best_fix, &fix));
   };
   constexpr double kInvPhi = 0.6180339887498949;
   double lo = -step, hi = step;

@@ -26,7 +26,11 @@
 // LocalMaxRadiusKm) fails it, and jumping, when the samples recede from the
 // best line, past the whole reach of a block bound (4 x 4 or 16 x 16 posts)
 // that fails it; the coarse search (step_rad) is followed by a
-// golden-section refinement of the best sample to fine_step_rad. The
+// golden-section refinement of the best sample to fine_step_rad. Each
+// sample finds its latitude and longitude from the previous sample's (or,
+// in the refinement, the best sample's) by the small angle between them
+// (internal::LatLonFixFrom), a full conversion only where that angle is
+// large (after a jump, near the poles). The
 // correction rotates s in its plane by beta_0 - beta_t:
 //   s' = cos(gamma + beta_0 - beta_t) e + sin(gamma + beta_0 - beta_t) t,
 //   gamma = angle(s, e),
@@ -47,6 +51,7 @@
 #define LIMBNAV_PIPELINE_LIMB_TOPOGRAPHY_H_
 
 #include <Eigen/Core>
+#include <cmath>
 #include <memory>
 #include <vector>
 
@@ -116,6 +121,60 @@ namespace internal {
 // at most step_rad < 0.1) to the rounding of the result, by their Taylor
 // series.
 void SinCosSmallAngle(double d, double* sin_d, double* cos_d);
+
+// A direction (Moon-fixed) with its latitude and longitude [rad] as
+// LunarDem::LatLonRad gives them, and its distance from the polar axis.
+struct LatLonFix {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  double axis_distance = 0.0;  // hypot(p.x, p.y)
+  double lat_rad = 0.0;
+  double lon_rad = 0.0;  // carried, not wrapped to [-pi, pi]
+};
+// The fix of p by LunarDem::LatLonRad.
+inline LatLonFix LatLonFixOf(const Eigen::Vector3d& p) {
+  LatLonFix f;
+  f.p = p;
+  f.axis_distance = std::sqrt(p.x() * p.x() + p.y() * p.y());
+  LunarDem::LatLonRad(p, &f.lat_rad, &f.lon_rad);
+  return f;
+}
+
+// The fix of q from the fix of a nearby direction: the longitude moves by
+// the angle between the two directions' projections on the equator,
+// atan2(p x q . z, p_xy . q_xy), the latitude by the angle between their
+// (axis distance, z) pairs, each atan2 as atan(z) by its series for
+// |z| <= 0.02 (first omitted term under 2e-20 rad), so the result carries
+// the near fix's error only (LatLonRad's, under 1e-11 rad). False (out
+// untouched) when an increment is larger or a direction is on the axis.
+// (Inline: the search calls it for each sample.)
+inline bool LatLonFixFrom(const LatLonFix& near,
+                          const Eigen::Vector3d& q,
+                          LatLonFix* out) {
+  constexpr double kMaxTan = 0.02;
+  // atan z = z (1 - z^2/3 + z^4/5 - z^6/7 + z^8/9) + O(z^11).
+  auto small_atan = [](double z) {
+    const double z2 = z * z;
+    return z * (1.0 + z2 * (-1.0 / 3 +
+                            z2 * (1.0 / 5 + z2 * (-1.0 / 7 + z2 * (1.0 / 9)))));
+  };
+  const Eigen::Vector3d& p = near.p;
+  const double lon_sin = p.x() * q.y() - p.y() * q.x();
+  const double lon_cos = p.x() * q.x() + p.y() * q.y();
+  if (!(lon_cos > 0.0) || !(std::abs(lon_sin) <= kMaxTan * lon_cos)) {
+    return false;
+  }
+  const double axis_q = std::sqrt(q.x() * q.x() + q.y() * q.y());
+  const double lat_sin = near.axis_distance * q.z() - p.z() * axis_q;
+  const double lat_cos = near.axis_distance * axis_q + p.z() * q.z();
+  if (!(lat_cos > 0.0) || !(std::abs(lat_sin) <= kMaxTan * lat_cos)) {
+    return false;
+  }
+  out->p = q;
+  out->axis_distance = axis_q;
+  out->lon_rad = near.lon_rad + small_atan(lon_sin / lon_cos);
+  out->lat_rad = near.lat_rad + small_atan(lat_sin / lat_cos);
+  return true;
+}
 }  // namespace internal
 
 struct LimbTopographyStats {

@@ -215,8 +215,68 @@ TEST(LimbTopography, SmallAngleSinCosMatchesLibm) {
   EXPECT_LT(worst, 2.3e-16);
 }
 
-// The jumps past failing block bounds and the refinement's series change
-// which work is done, not which samples can win: on 4000 random rays, with
+TEST(LimbTopography, LatLonFromANearbyFixMatchesLibm) {
+  // Fixes with libm's latitude and longitude, moved by up to 0.03 rad in a
+  // random direction: where the step is taken, the result is libm's for q
+  // to 4e-15 rad (the series' truncation is under 2e-20; what is left is
+  // a few units in the last place of longitudes carried up to 3 pi and of
+  // the 2 pi wrap of the comparison); steps whose
+  // increment exceeds tan 0.02 are refused, and taken ones stay below it.
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> normal;
+  auto wrap = [](double a) { return std::remainder(a, 2.0 * kPi); };
+  int taken = 0, refused = 0;
+  double worst = 0.0;
+  for (int k = 0; k < 20000; ++k) {
+    Eigen::Vector3d p(normal(rng), normal(rng), normal(rng));
+    if (k % 7 == 0) p.z() *= 30.0;  // near a pole
+    p.normalize();
+    Eigen::Vector3d side(normal(rng), normal(rng), normal(rng));
+    side = (side - side.dot(p) * p).normalized();
+    const double angle = 0.03 * std::abs(normal(rng)) / 2.0;
+    const Eigen::Vector3d q = std::cos(angle) * p + std::sin(angle) * side;
+    internal::LatLonFix near;
+    near.p = p;
+    near.axis_distance = std::hypot(p.x(), p.y());
+    near.lat_rad = std::atan2(p.z(), near.axis_distance);
+    near.lon_rad = std::atan2(p.y(), p.x()) + 2.0 * kPi * (k % 3 - 1);
+    internal::LatLonFix out;
+    if (!internal::LatLonFixFrom(near, q, &out)) {
+      ++refused;
+      // Refused only for a large increment in latitude or longitude.
+      const double dlon =
+          std::abs(wrap(std::atan2(q.y(), q.x()) - std::atan2(p.y(), p.x())));
+      const double dlat =
+          std::abs(std::atan2(q.z(), std::hypot(q.x(), q.y())) - near.lat_rad);
+      EXPECT_GT(std::max(dlon, dlat), std::atan(0.02) - 1e-12) << k;
+      continue;
+    }
+    ++taken;
+    EXPECT_EQ(out.p, q);
+    EXPECT_NEAR(out.axis_distance, std::hypot(q.x(), q.y()), 2.3e-16);
+    worst = std::max(
+        worst,
+        std::abs(out.lat_rad - std::atan2(q.z(), std::hypot(q.x(), q.y()))));
+    worst =
+        std::max(worst, std::abs(wrap(out.lon_rad - std::atan2(q.y(), q.x()))));
+    // The longitude is carried from the fix's, not wrapped.
+    EXPECT_LT(std::abs(out.lon_rad - near.lon_rad), std::atan(0.02) + 1e-12);
+  }
+  EXPECT_LT(worst, 4e-15);
+  EXPECT_GT(taken, 10000);
+  EXPECT_GT(refused, 500);
+  // On the polar axis there is no longitude.
+  internal::LatLonFix pole;
+  pole.p = Eigen::Vector3d(0.0, 0.0, 1.0);
+  pole.lat_rad = kPi / 2;
+  internal::LatLonFix out;
+  EXPECT_FALSE(internal::LatLonFixFrom(
+      pole, Eigen::Vector3d(0.001, 0.0, 1.0).normalized(), &out));
+}
+
+// The jumps past failing block bounds, the refinement's series and the
+// latitudes and longitudes from a nearby sample's change which work is
+// done, not which samples can win: on 4000 random rays, with
 // the default steps and coarser ones (more jumps across fewer samples, and
 // refinement offsets up to 0.02 rad), the search gives what the search
 // with std::cos / std::sin at every sample and no jumps gives, to 1e-12 rad.
@@ -244,10 +304,11 @@ TEST(LimbTopography, JumpingSearchMatchesTheSampleTrigSearch) {
       const Eigen::Vector3d t = std::cos(th) * x + std::sin(th) * y;
       // The sphere's radius from the map's lowest to above its highest,
       // so that the tangent point starts low, high or above all terrain.
-      const double radius_km = dem->MinRadiusKm() +
-                               (dem->MaxRadiusKm() + 2.0 - dem->MinRadiusKm()) *
-                                   unit(rng);
-      const double fast = SilhouetteExcessRad(terrain, m, t, radius_km, options);
+      const double radius_km =
+          dem->MinRadiusKm() +
+          (dem->MaxRadiusKm() + 2.0 - dem->MinRadiusKm()) * unit(rng);
+      const double fast =
+          SilhouetteExcessRad(terrain, m, t, radius_km, options);
       const double direct =
           SilhouetteExcessBySampleTrig(terrain, m, t, radius_km, options);
       worst_rad = std::max(worst_rad, std::abs(fast - direct));
