@@ -276,7 +276,7 @@ TEST(LimbTopography, LatLonFromANearbyFixMatchesLibm) {
 
 // The jumps past failing block bounds, the refinement's series and the
 // latitudes and longitudes from a nearby sample's change which work is
-// done, not which samples can win: on 4000 random rays, with
+// done, not which samples can win: on 4500 random rays, with
 // the default steps and coarser ones (more jumps across fewer samples, and
 // refinement offsets up to 0.02 rad), the search gives what the search
 // with std::cos / std::sin at every sample and no jumps gives, to 1e-12 rad.
