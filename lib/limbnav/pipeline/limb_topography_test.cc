@@ -96,7 +96,9 @@ TEST(LimbTopography, SilhouetteMatchesRayMarching) {
 
 // The search as it was before the coarse samples took their cos and sin
 // by rotation (std::cos and std::sin at every sample, the test angle by
-// atan of the best tangent): the same samples, the same refinement.
+// atan of the best tangent), before it jumped past failing block bounds
+// and before the refinement's cos and sin came from a series: the same
+// candidate samples, the same refinement, each sample tested on its own.
 double SilhouetteExcessBySampleTrig(const LimbTerrainFrame& terrain,
                                     const Eigen::Vector3d& m,
                                     const Eigen::Vector3d& t,
@@ -196,6 +198,125 @@ TEST(LimbTopography, RotatedSamplesMatchTheSampleTrigSearch) {
   }
   EXPECT_LT(worst_rad, 1e-12);
   EXPECT_GT(largest_excess_rad, 1e-5);  // the terrain does stand out
+}
+
+TEST(LimbTopography, SmallAngleSinCosMatchesLibm) {
+  // |d| <= 0.1: the series' truncation is under 2e-23, so what is left is
+  // rounding: at most two units in the last place of values near 1
+  // (1.1e-16 each).
+  double worst = 0.0;
+  for (int k = -2000; k <= 2000; ++k) {
+    const double d = 0.1 * k / 2000.0 + 1e-7 * std::sin(k);
+    double sin_d, cos_d;
+    internal::SinCosSmallAngle(d, &sin_d, &cos_d);
+    worst = std::max(worst, std::abs(sin_d - std::sin(d)));
+    worst = std::max(worst, std::abs(cos_d - std::cos(d)));
+  }
+  EXPECT_LT(worst, 2.3e-16);
+}
+
+TEST(LimbTopography, LatLonFromANearbyFixMatchesLibm) {
+  // Fixes with libm's latitude and longitude, moved by up to 0.03 rad in a
+  // random direction: where the step is taken, the result is libm's for q
+  // to 4e-15 rad (the series' truncation is under 2e-20; what is left is
+  // a few units in the last place of longitudes carried up to 3 pi and of
+  // the 2 pi wrap of the comparison); steps whose
+  // increment exceeds tan 0.02 are refused, and taken ones stay below it.
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> normal;
+  auto wrap = [](double a) { return std::remainder(a, 2.0 * kPi); };
+  int taken = 0, refused = 0;
+  double worst = 0.0;
+  for (int k = 0; k < 20000; ++k) {
+    Eigen::Vector3d p(normal(rng), normal(rng), normal(rng));
+    if (k % 7 == 0) p.z() *= 30.0;  // near a pole
+    p.normalize();
+    Eigen::Vector3d side(normal(rng), normal(rng), normal(rng));
+    side = (side - side.dot(p) * p).normalized();
+    const double angle = 0.03 * std::abs(normal(rng)) / 2.0;
+    const Eigen::Vector3d q = std::cos(angle) * p + std::sin(angle) * side;
+    internal::LatLonFix near;
+    near.p = p;
+    near.axis_distance = std::hypot(p.x(), p.y());
+    near.lat_rad = std::atan2(p.z(), near.axis_distance);
+    near.lon_rad = std::atan2(p.y(), p.x()) + 2.0 * kPi * (k % 3 - 1);
+    internal::LatLonFix out;
+    if (!internal::LatLonFixFrom(near, q, &out)) {
+      ++refused;
+      // Refused only for a large increment in latitude or longitude.
+      const double dlon =
+          std::abs(wrap(std::atan2(q.y(), q.x()) - std::atan2(p.y(), p.x())));
+      const double dlat =
+          std::abs(std::atan2(q.z(), std::hypot(q.x(), q.y())) - near.lat_rad);
+      EXPECT_GT(std::max(dlon, dlat), std::atan(0.02) - 1e-12) << k;
+      continue;
+    }
+    ++taken;
+    EXPECT_EQ(out.p, q);
+    EXPECT_NEAR(out.axis_distance, std::hypot(q.x(), q.y()), 2.3e-16);
+    worst = std::max(
+        worst,
+        std::abs(out.lat_rad - std::atan2(q.z(), std::hypot(q.x(), q.y()))));
+    worst =
+        std::max(worst, std::abs(wrap(out.lon_rad - std::atan2(q.y(), q.x()))));
+    // The longitude is carried from the fix's, not wrapped.
+    EXPECT_LT(std::abs(out.lon_rad - near.lon_rad), std::atan(0.02) + 1e-12);
+  }
+  EXPECT_LT(worst, 4e-15);
+  EXPECT_GT(taken, 10000);
+  EXPECT_GT(refused, 500);
+  // On the polar axis there is no longitude.
+  internal::LatLonFix pole;
+  pole.p = Eigen::Vector3d(0.0, 0.0, 1.0);
+  pole.lat_rad = kPi / 2;
+  internal::LatLonFix out;
+  EXPECT_FALSE(internal::LatLonFixFrom(
+      pole, Eigen::Vector3d(0.001, 0.0, 1.0).normalized(), &out));
+}
+
+// The jumps past failing block bounds, the refinement's series and the
+// latitudes and longitudes from a nearby sample's change which work is
+// done, not which samples can win: on 4500 random rays, with
+// the default steps and coarser ones (more jumps across fewer samples, and
+// refinement offsets up to 0.02 rad), the search gives what the search
+// with std::cos / std::sin at every sample and no jumps gives, to 1e-12 rad.
+TEST(LimbTopography, JumpingSearchMatchesTheSampleTrigSearch) {
+  const std::shared_ptr<const LunarDem> dem = NavigationShapeModel();
+  LimbTerrainFrame terrain;
+  terrain.dem = dem.get();
+  std::mt19937_64 rng(20261223);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (const double step_rad : {0.003, 0.001, 0.02}) {
+    LimbTopographyOptions options;
+    options.step_rad = step_rad;
+    options.fine_step_rad = std::min(options.fine_step_rad, step_rad);
+    double worst_rad = 0.0, largest_excess_rad = 0.0;
+    for (int trial = 0; trial < 1500; ++trial) {
+      terrain.moon_fixed_from_cam = SomeRotation(
+          2.0 * kPi * unit(rng), kPi * unit(rng), 2.0 * kPi * unit(rng));
+      const Eigen::Vector3d m(2000.0 * (unit(rng) - 0.5),
+                              2000.0 * (unit(rng) - 0.5),
+                              30000.0 + 60000.0 * unit(rng));
+      const Eigen::Vector3d e = m.normalized();
+      const Eigen::Vector3d x = e.unitOrthogonal();
+      const Eigen::Vector3d y = e.cross(x);
+      const double th = 2.0 * kPi * unit(rng);
+      const Eigen::Vector3d t = std::cos(th) * x + std::sin(th) * y;
+      // The sphere's radius from the map's lowest to above its highest,
+      // so that the tangent point starts low, high or above all terrain.
+      const double radius_km =
+          dem->MinRadiusKm() +
+          (dem->MaxRadiusKm() + 2.0 - dem->MinRadiusKm()) * unit(rng);
+      const double fast =
+          SilhouetteExcessRad(terrain, m, t, radius_km, options);
+      const double direct =
+          SilhouetteExcessBySampleTrig(terrain, m, t, radius_km, options);
+      worst_rad = std::max(worst_rad, std::abs(fast - direct));
+      largest_excess_rad = std::max(largest_excess_rad, std::abs(direct));
+    }
+    EXPECT_LT(worst_rad, 1e-12) << "step " << step_rad;
+    EXPECT_GT(largest_excess_rad, 1e-5) << "step " << step_rad;
+  }
 }
 
 TEST(LimbTopography, CorrectedRaysGiveBackThePosition) {
