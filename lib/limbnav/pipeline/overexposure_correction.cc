@@ -159,7 +159,8 @@ constexpr double kFarBlocks = 2.5;  // far-field distance in block sizes
 LimbSpreadModel::LimbSpreadModel(const OverexposureCalibration& calibration,
                                  const CameraModel& camera,
                                  const OverexposureScene& scene,
-                                 const PixelCircle& circle)
+                                 const PixelCircle& circle,
+                                 bool reference_disk_integration)
     : cal_(calibration), circle_(circle) {
   LIMBNAV_REQUIRE(circle.radius_px > 0.0 && circle.center_px.allFinite(),
                   "LimbSpreadModel: the limb circle must be finite with a "
@@ -231,67 +232,150 @@ LimbSpreadModel::LimbSpreadModel(const OverexposureCalibration& calibration,
   cell_v_.reserve(reserve);
   cell_e_.reserve(reserve);
   double sum_u = 0.0, sum_v = 0.0;
-  for (int bj = -n_blocks; bj < n_blocks; ++bj) {
-    for (int bi = -n_blocks; bi < n_blocks; ++bi) {
-      const int begin = static_cast<int>(cell_e_.size());
-      double be = 0.0, bu = 0.0, bv = 0.0, buu = 0.0;
-      for (int j = bj * kBlock; j < (bj + 1) * kBlock; ++j) {
-        const double dy = (j + 0.5) * h;
-        for (int i = bi * kBlock; i < (bi + 1) * kBlock; ++i) {
-          const double dx = (i + 0.5) * h;
-          const double r2 = dx * dx + dy * dy;
-          if (r2 >= outer2) continue;  // no coverage
-          const double r = std::sqrt(r2);
-          const double coverage = std::min(1.0, (radius - r) / h + 0.5);
-          // Middle of the covered radial part of an edge cell.
-          const double scale = coverage < 1.0 && r > 0.0
-                                   ? 0.5 * (r - 0.5 * h + radius) / r
-                                   : 1.0;
-          const double b =
-              BrightnessAt(dx * scale * inv_radius, dy * scale * inv_radius);
-          if (b <= 0.0) continue;
-          const double e = b * coverage * h * h;
-          const double u = circle_.center_px.x() + dx * scale;
-          const double v = circle_.center_px.y() + dy * scale;
-          cell_u_.push_back(u);
-          cell_v_.push_back(v);
-          cell_e_.push_back(e);
-          be += e;
-          bu += e * u;
-          bv += e * v;
-          buu += e * (u * u + v * v);
-        }
-      }
-      const int end = static_cast<int>(cell_e_.size());
-      if (end == begin) continue;
-      const double cu = bu / be, cv = bv / be;
-      block_u_.push_back(cu);
-      block_v_.push_back(cv);
-      block_e_.push_back(be);
-      // Per-axis variance of the block's energy, plus that of one cell.
-      block_s2_.push_back(std::max(0.0, 0.5 * (buu / be - cu * cu - cv * cv)) +
-                          h * h / 12.0);
-      block_c_.push_back(halo_c_ + 2.0 * cal_.halo_exponent *
-                                       block_s2_.back() * inv_r0_2_);
-      block_begin_.push_back(begin);
-      block_end_.push_back(end);
-      // Every cell of the block lies in its square of cells, or at most
-      // h/2 inside the circle from it (the edge cells' radial shift): the
-      // farthest corner of the square from the centroid, plus h, bounds
-      // the distance of its cells from the centroid.
-      double corner2 = 0.0;
-      for (int corner = 0; corner < 4; ++corner) {
-        const double x = circle_.center_px.x() +
-                         (corner & 1 ? bi + 1 : bi) * kBlock * h - cu;
-        const double y = circle_.center_px.y() +
-                         (corner & 2 ? bj + 1 : bj) * kBlock * h - cv;
-        corner2 = std::max(corner2, x * x + y * y);
-      }
-      block_radius_.push_back(std::sqrt(corner2) + h);
-      total_e_ += be;
-      sum_u += bu;
-      sum_v += bv;
+  double be = 0.0, bu = 0.0, bv = 0.0, buu = 0.0;  // the current block
+  int interior_stored = 0;  // cells of the current block from interior_pair
+  auto store_cell = [&](double u, double v, double e) {
+    cell_u_.push_back(u);
+    cell_v_.push_back(v);
+    cell_e_.push_back(e);
+    be += e;
+    bu += e * u;
+    bv += e * v;
+    buu += e * (u * u + v * v);
+  };
+  // Any cell (centre at (dx, dy) from the circle's centre).
+  auto general_cell = [&](double dx, double dy, double r2) {
+    if (r2 >= outer2) return;  // no coverage
+    const double r = std::sqrt(r2);
+    const double coverage = std::min(1.0, (radius - r) / h + 0.5);
+    // Middle of the covered radial part of an edge cell.
+    const double scale =
+        coverage < 1.0 && r > 0.0 ? 0.5 * (r - 0.5 * h + radius) / r : 1.0;
+    const double b =
+        BrightnessAt(dx * scale * inv_radius, dy * scale * inv_radius);
+    if (b <= 0.0) return;
+    store_cell(circle_.center_px.x() + dx * scale,
+               circle_.center_px.y() + dy * scale, b * coverage * h * h);
+  };
+  // A block wholly beyond R + h/2 has no cell with coverage. Cells whose
+  // centre lies within R - h/2 (less a margin far above the rounding of r)
+  // have coverage 1 and scale 1 in general_cell: the same terms without its
+  // square root and min.
+#if defined(__SSE2__)
+  static_assert(kBlock % 2 == 0, "cells are taken in pairs along a row");
+  const double inner = radius - 0.5 * h - 1e-6 * h;
+  const double inner2 = inner > 0.0 ? inner * inner : -1.0;
+  const bool pairs = !reference_disk_integration;
+  const double k_if = e_per_if_ * albedo_f_;
+  const __m128d v_inv_radius = _mm_set1_pd(inv_radius);
+  const __m128d v_one = _mm_set1_pd(1.0);
+  const __m128d v_tsx = _mm_set1_pd(toward_sun_.x());
+  const __m128d v_tsy = _mm_set1_pd(toward_sun_.y());
+  const __m128d v_sin_g = _mm_set1_pd(sin_g_), v_cos_g = _mm_set1_pd(cos_g_);
+  const __m128d v_k = _mm_set1_pd(k_if);
+  const __m128d v_two_l = _mm_set1_pd(2.0 * weight_l_);
+  const __m128d v_one_minus_l = _mm_set1_pd(1.0 - weight_l_);
+  // Two interior cells of a row at a time: BrightnessAt's terms in SSE2
+  // lanes (the same operations in the same order, so the same values).
+  auto interior_pair = [&](double dx0, double dx1, double dy) {
+    const __m128d x = _mm_mul_pd(_mm_set_pd(dx1, dx0), v_inv_radius);
+    const __m128d y = _mm_mul_pd(_mm_set1_pd(dy), v_inv_radius);
+    const __m128d rho2 = _mm_add_pd(_mm_mul_pd(x, x), _mm_mul_pd(y, y));
+    const __m128d mu = _mm_sqrt_pd(_mm_sub_pd(v_one, rho2));
+    const __m128d mu0 = _mm_add_pd(
+        _mm_mul_pd(v_sin_g,
+                   _mm_add_pd(_mm_mul_pd(x, v_tsx), _mm_mul_pd(y, v_tsy))),
+        _mm_mul_pd(v_cos_g, mu));
+    const __m128d bracket = _mm_add_pd(
+        _mm_div_pd(_mm_mul_pd(v_two_l, mu0), _mm_add_pd(mu0, mu)),
+        _mm_mul_pd(v_one_minus_l, mu0));
+    const __m128d b = _mm_mul_pd(v_k, bracket);
+    double rho2_l[2], mu0_l[2], b_l[2];
+    _mm_storeu_pd(rho2_l, rho2);
+    _mm_storeu_pd(mu0_l, mu0);
+    _mm_storeu_pd(b_l, b);
+    const double dx[2] = {dx0, dx1};
+    for (int lane = 0; lane < 2; ++lane) {
+      // BrightnessAt's zero for rho >= 1 or mu0 <= 0, then b <= 0 skipped.
+      if (!(rho2_l[lane] < 1.0) || !(mu0_l[lane] > 0.0)) continue;
+      if (b_l[lane] <= 0.0) continue;
+      store_cell(circle_.center_px.x() + dx[lane],
+                 circle_.center_px.y() + dy, b_l[lane] * h * h);
+      ++interior_stored;
     }
+  };
+#endif
+  // One block of cells (bi, bj) and its aggregates.
+  auto integrate_block = [&](int bi, int bj) {
+    const int begin = static_cast<int>(cell_e_.size());
+    be = bu = bv = buu = 0.0;
+    interior_stored = 0;
+    // Nearest point of the block's square of cell centres.
+    const double x_near = std::clamp(
+        0.0, (bi * kBlock + 0.5) * h, ((bi + 1) * kBlock - 0.5) * h);
+    const double y_near = std::clamp(
+        0.0, (bj * kBlock + 0.5) * h, ((bj + 1) * kBlock - 0.5) * h);
+    if (!reference_disk_integration &&
+        x_near * x_near + y_near * y_near >= outer2) {
+      return;
+    }
+    for (int j = bj * kBlock; j < (bj + 1) * kBlock; ++j) {
+      const double dy = (j + 0.5) * h;
+#if defined(__SSE2__)
+      if (pairs) {
+        for (int i = bi * kBlock; i < (bi + 1) * kBlock; i += 2) {
+          const double dx0 = (i + 0.5) * h, dx1 = (i + 1.5) * h;
+          const double r2_0 = dx0 * dx0 + dy * dy;
+          const double r2_1 = dx1 * dx1 + dy * dy;
+          if (r2_0 < inner2 && r2_1 < inner2) {
+            interior_pair(dx0, dx1, dy);
+          } else {
+            general_cell(dx0, dy, r2_0);
+            general_cell(dx1, dy, r2_1);
+          }
+        }
+        continue;
+      }
+#endif
+      for (int i = bi * kBlock; i < (bi + 1) * kBlock; ++i) {
+        const double dx = (i + 0.5) * h;
+        general_cell(dx, dy, dx * dx + dy * dy);
+      }
+    }
+    const int end = static_cast<int>(cell_e_.size());
+    if (end == begin) return;
+    const double cu = bu / be, cv = bv / be;
+    block_u_.push_back(cu);
+    block_v_.push_back(cv);
+    block_e_.push_back(be);
+    // Per-axis variance of the block's energy, plus that of one cell.
+    block_s2_.push_back(std::max(0.0, 0.5 * (buu / be - cu * cu - cv * cv)) +
+                        h * h / 12.0);
+    block_c_.push_back(halo_c_ + 2.0 * cal_.halo_exponent *
+                                     block_s2_.back() * inv_r0_2_);
+    block_begin_.push_back(begin);
+    block_end_.push_back(end);
+    // Every cell interior and lit: a regular grid, row by row.
+    block_regular_.push_back(interior_stored == kBlock * kBlock);
+    // Every cell of the block lies in its square of cells, or at most
+    // h/2 inside the circle from it (the edge cells' radial shift): the
+    // farthest corner of the square from the centroid, plus h, bounds
+    // the distance of its cells from the centroid.
+    double corner2 = 0.0;
+    for (int corner = 0; corner < 4; ++corner) {
+      const double x = circle_.center_px.x() +
+                       (corner & 1 ? bi + 1 : bi) * kBlock * h - cu;
+      const double y = circle_.center_px.y() +
+                       (corner & 2 ? bj + 1 : bj) * kBlock * h - cv;
+      corner2 = std::max(corner2, x * x + y * y);
+    }
+    block_radius_.push_back(std::sqrt(corner2) + h);
+    total_e_ += be;
+    sum_u += bu;
+    sum_v += bv;
+  };
+  for (int bj = -n_blocks; bj < n_blocks; ++bj) {
+    for (int bi = -n_blocks; bi < n_blocks; ++bi) integrate_block(bi, bj);
   }
   // Ghost cut-off: a cell at distance d (ghost plane) from the evaluation
   // point adds at most its energy times exp(-d^2 / (2 s_g^2)) (scaled by
@@ -387,13 +471,13 @@ void LimbSpreadModel::Evaluate(double r,
         dsum += e * df * 2.0 * (du * unit.x() + dv * unit.y()) * inv_r0_2_;
       }
     };
-    const std::size_t n_blocks = block_e_.size();
 #if defined(__SSE2__)
     if (fast) {
       HaloSumSse2(pu, pv, unit, &sum, &dsum);
     } else  // NOLINT(readability/braces)
 #endif
     {
+      const std::size_t n_blocks = block_e_.size();
       for (std::size_t b = 0; b < n_blocks; ++b) {
         const double bu = pu - block_u_[b], bv = pv - block_v_[b];
         if (bu * bu + bv * bv > far_distance2_px2_) {
@@ -428,6 +512,28 @@ void LimbSpreadModel::Evaluate(double r,
         const double du = gu - m * block_u_[b], dv = gv - m * block_v_[b];
         const double reach = ghost_cut_px_ + m * block_radius_[b];
         if (du * du + dv * dv > reach * reach) continue;  // see constructor
+        if (block_regular_[b]) {
+          // Cells on a grid: the Gaussian factors into one exp per column
+          // and one per row (the same terms to rounding).
+          const int i0 = block_begin_[b];
+          double cu[kBlock], cv[kBlock], eu[kBlock], ev[kBlock];
+          for (int k = 0; k < kBlock; ++k) {
+            cu[k] = gu - m * cell_u_[i0 + k];
+            cv[k] = gv - m * cell_v_[i0 + k * kBlock];
+            eu[k] = std::exp(-(cu[k] * cu[k]) * inv_2s2);
+            ev[k] = std::exp(-(cv[k] * cv[k]) * inv_2s2);
+          }
+          for (int row = 0; row < kBlock; ++row) {
+            for (int col = 0; col < kBlock; ++col) {
+              const double w =
+                  cell_e_[i0 + row * kBlock + col] * (eu[col] * ev[row]);
+              sum += w;
+              dsum += w * 2.0 * inv_2s2 *
+                      (cu[col] * unit.x() + cv[row] * unit.y());
+            }
+          }
+          continue;
+        }
         for (int i = block_begin_[b]; i < block_end_[b]; ++i) {
           const double cu = gu - m * cell_u_[i], cv = gv - m * cell_v_[i];
           const double w =
@@ -500,6 +606,7 @@ void LimbSpreadModel::HaloSumSse2(double pu,
   };
   const __m128d all = _mm_castsi128_pd(_mm_set1_epi32(-1));
   const __m128d far2 = _mm_set1_pd(far_distance2_px2_);
+  const __m128d lane0 = _mm_castsi128_pd(_mm_set_epi32(0, 0, -1, -1));
   thread_local std::vector<int> near;
   near.clear();
   const int n_blocks = static_cast<int>(block_e_.size());
@@ -520,7 +627,6 @@ void LimbSpreadModel::HaloSumSse2(double pu,
   for (; b < n_blocks; ++b) {
     const double du = pu - block_u_[b], dv = pv - block_v_[b];
     if (du * du + dv * dv > far_distance2_px2_) {
-      const __m128d lane0 = _mm_castsi128_pd(_mm_set_epi32(0, 0, -1, -1));
       add2(_mm_set1_pd(du), _mm_set1_pd(dv), _mm_set1_pd(block_e_[b]),
            _mm_set1_pd(block_c_[b]), lane0);
     } else {
@@ -537,7 +643,6 @@ void LimbSpreadModel::HaloSumSse2(double pu,
            _mm_loadu_pd(&cell_e_[i]), c_cell, all);
     }
     if (i < end) {
-      const __m128d lane0 = _mm_castsi128_pd(_mm_set_epi32(0, 0, -1, -1));
       add2(_mm_set1_pd(pu - cell_u_[i]), _mm_set1_pd(pv - cell_v_[i]),
            _mm_set1_pd(cell_e_[i]), c_cell, lane0);
     }
@@ -573,6 +678,7 @@ std::optional<double> LimbSpreadModel::CrossingRadius(
   // g(r) = ln S - ln T (decreasing outwards) and g'(r).
   auto g = [&](double r, double* dg) {
     double s = 0.0, ds = 0.0;
+    ++evaluations_;
     Evaluate(r, unit, &s, &ds);
     s = std::max(s, 1e-300);
     *dg = ds / s;
@@ -780,7 +886,10 @@ OverexposureCorrection CorrectOverexposedLimb(
     }
   }
 
+  // Per angle: the previous crossing radius, or with predict_crossing_guess
+  // the previous shift r* - R (have_shift: one was found).
   std::vector<double> crossing_guess(n_angles, 0.0);
+  std::vector<bool> have_shift(n_angles, false);
   std::vector<double> point_shift(n_points, 0.0), point_noise(n_points, 0.0);
   std::vector<Eigen::Vector2d> moved(n_points);
   // One evaluation of the fixed-point map: hypothesis -> refit circle.
@@ -800,17 +909,36 @@ OverexposureCorrection CorrectOverexposedLimb(
     }
     const LimbSpreadModel model(calibration, camera, scene, hypothesis);
     ShiftProfile profile;
+    // Start guesses: the shift r* - R found at this angle for the previous
+    // hypothesis (it changes little from one to the next), else that of
+    // the previous angle (a smooth function of the angle); the former
+    // guess, kept as an option, was the previous crossing radius itself.
+    bool have_neighbour = false;
+    double neighbour_shift = 0.0;
     for (int k = 0; k < n_angles; ++k) {
       const double d = arc_lo + (arc_hi - arc_lo) * k / (n_angles - 1);
       const double theta = theta_mid + d;
       double dlog = 0.0;
-      const std::optional<double> r =
-          model.CrossingRadius(theta, crossing_guess[k], &dlog);
+      double guess = crossing_guess[k];
+      if (calibration.predict_crossing_guess) {
+        guess = have_shift[k] ? hypothesis.radius_px + crossing_guess[k]
+                : have_neighbour ? hypothesis.radius_px + neighbour_shift
+                                 : 0.0;
+      }
+      const std::optional<double> r = model.CrossingRadius(theta, guess, &dlog);
       if (!r) {
         crossing_guess[k] = 0.0;
+        have_shift[k] = false;
         continue;
       }
-      crossing_guess[k] = *r;
+      if (calibration.predict_crossing_guess) {
+        crossing_guess[k] = *r - hypothesis.radius_px;
+        have_shift[k] = true;
+        have_neighbour = true;
+        neighbour_shift = crossing_guess[k];
+      } else {
+        crossing_guess[k] = *r;
+      }
       double noise = 0.0;
       if (calibration.model_noise_bias && dlog < 0.0) {
         // Radial noise of the crossing, then along the row.
@@ -844,6 +972,7 @@ OverexposureCorrection CorrectOverexposedLimb(
       return false;
     }
     *refit = fit.circle;
+    out.signal_evaluations += model.evaluations();
     return true;
   };
 

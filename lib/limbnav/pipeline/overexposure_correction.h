@@ -72,10 +72,13 @@
 // blocks of 4 x 4 cells farther than 2.5 block sizes from the evaluation
 // point count as one source at their centroid, their spread entering the
 // kernel's second-order smoothing term (s^2 += the block's per-axis
-// variance). The ghost's Gaussian sum skips the blocks whose every cell is
-// so far from the evaluation point that all the skipped cells together
-// add under ghost_cut_relative (1e-9) of the threshold level to S. The direct term is a 1D convolution across the limb. Crossings
-// are found by safeguarded Newton steps on ln S (analytic dS/dr). Not modelled:
+// variance). The ghost's Gaussian sum skips the blocks whose
+// every cell is so far from the evaluation point that all the skipped cells
+// together add under ghost_cut_relative (1e-9) of the threshold level to S;
+// on blocks of interior cells it factors into one exp per row and one per
+// column. The direct term is a 1D convolution across the limb. Crossings
+// are found by safeguarded Newton steps on ln S (analytic dS/dr), started
+// at R plus the shift found for the previous hypothesis. Not modelled:
 // blooming (at 10 ms it spills about one pixel per column end, inside the
 // threshold contour; at long exposures it moves the top and bottom of the
 // blob and the correction is then biased), the DEM relief of the limb, and
@@ -145,6 +148,11 @@ struct OverexposureCalibration {
   // point to add more than this fraction of the threshold level, all
   // skipped cells together (0: no cell skipped) [-].
   double ghost_cut_relative = 1e-9;
+  // Start each crossing search at R plus the shift found at that angle for
+  // the previous hypothesis (or at the previous angle); false: at the
+  // previous crossing radius, R + 5 sigma for the first hypothesis (the
+  // former start; the same roots to the search's tolerance).
+  bool predict_crossing_guess = true;
 
   // Throws limbnav::Error naming the first bad field.
   void Check() const;
@@ -172,10 +180,18 @@ double LunarLambertRadianceFactor(double mu0,
 class LimbSpreadModel {
  public:
   // circle: the limb hypothesis in distorted pixels (R > 0).
+  // reference_disk_integration: the former loops, kept to test the
+  // default ones against: the disk integrated cell by cell with the general
+  // edge-cell formula everywhere (the default takes interior cells two at a
+  // time in SSE2 lanes and skips the blocks beyond the circle: the same
+  // cells and energies), and the ghost's Gaussian one exp per cell (the
+  // default factors it by rows and columns on blocks of interior cells:
+  // the same terms to rounding).
   LimbSpreadModel(const OverexposureCalibration& calibration,
                   const CameraModel& camera,
                   const OverexposureScene& scene,
-                  const PixelCircle& circle);
+                  const PixelCircle& circle,
+                  bool reference_disk_integration = false);
 
   // Expected signal S(p) above bias and dark [e-].
   double ExpectedElectrons(const Eigen::Vector2d& p_px) const;
@@ -196,6 +212,8 @@ class LimbSpreadModel {
   // Noise of a pixel at the threshold level [e- rms] (see the header).
   double ThresholdNoiseElectrons() const { return threshold_noise_e_; }
   int num_cells() const { return static_cast<int>(cell_e_.size()); }
+  // Signal evaluations made by the crossing searches so far.
+  long evaluations() const { return evaluations_; }
 
  private:
   double BrightnessAt(double x, double y) const;  // e-/px at unit-disk (x, y)
@@ -240,6 +258,9 @@ class LimbSpreadModel {
   std::vector<int> block_begin_, block_end_;
   std::vector<double> block_c_;       // far-field smoothing c of a block
   std::vector<double> block_radius_;  // farthest cell from the centroid [px]
+  // Blocks of kBlock x kBlock interior lit cells in row order (cells on a
+  // grid: the ghost's Gaussian factors by rows and columns).
+  std::vector<bool> block_regular_;
   // Ghost: blocks whose cells are all farther than this from the
   // evaluation point (ghost plane) are skipped [px] (constructor comment).
   double ghost_cut_px_ = 0.0;
@@ -248,6 +269,7 @@ class LimbSpreadModel {
   double stray_base_e_ = 0.0;
   Eigen::Vector2d stray_dir_ = Eigen::Vector2d::Zero();
   double half_diagonal_px_ = 1.0;
+  mutable long evaluations_ = 0;
 };
 
 // Expected position of the segment edge point (outer edge of the last
@@ -273,6 +295,8 @@ struct OverexposureCorrection {
   double min_shift_px = 0.0;
   double max_shift_px = 0.0;
   double mean_noise_bias_px = 0.0;
+  // Signal evaluations of the crossing searches, all iterations.
+  long signal_evaluations = 0;
 };
 
 // Moves segment edge points (distorted pixels) onto the limb the model

@@ -134,6 +134,119 @@ TEST(LimbSpreadModel, VectorHaloSumMatchesTheScalarLoop) {
   EXPECT_GT(crossings, 10);
 }
 
+// The disk integration takes interior cells two at a time in SSE2 lanes
+// and skips the blocks beyond the circle; the former loop (every cell
+// through the general edge-cell formula) is kept as the reference. Both
+// must give the same cells with the same energies, so S, dS/dr and the
+// crossings agree exactly; the cases cover odd and even half-widths, cell
+// sizes, a terminator across the disk and a phase where L(alpha) < 0 (some
+// lit cells then have a negative radiance factor and are dropped). The
+// ghost is off: its sum differs by rounding (next test).
+TEST(LimbSpreadModel, PairedDiskIntegrationEqualsTheCellByCellLoop) {
+  const CameraModel camera = Camera();
+  Rng rng(123);
+  auto uniform = [&rng](double lo, double hi) {
+    return lo + (hi - lo) * Uniform01(&rng);
+  };
+  int compared = 0, crossings = 0;
+  for (int trial = 0; trial < 8; ++trial) {
+    const OverexposureScene scene =
+        Scene(trial == 7 ? 145.0 : uniform(0.0, 120.0), uniform(-180, 180));
+    OverexposureCalibration cal;
+    cal.cell_px = trial % 3 == 0 ? 1.5 : 2.0;
+    cal.ghost_fraction = 0.0;  // its factored sum: the next test
+    PixelCircle circle;
+    circle.center_px = Eigen::Vector2d(uniform(200.0, 800.0),
+                                       uniform(200.0, 800.0));
+    circle.radius_px = uniform(40.0, 240.0);
+    const LimbSpreadModel paired(cal, camera, scene, circle);
+    const LimbSpreadModel reference(cal, camera, scene, circle,
+                                    /*reference_disk_integration=*/true);
+    ASSERT_GT(reference.num_cells(), 100);
+    ASSERT_EQ(paired.num_cells(), reference.num_cells());
+    for (int k = 0; k < 30; ++k) {
+      const double theta = uniform(-kPi, kPi);
+      const double r = circle.radius_px + uniform(-30.0, 40.0);
+      const Eigen::Vector2d p =
+          circle.center_px +
+          r * Eigen::Vector2d(std::sin(theta), -std::cos(theta));
+      EXPECT_EQ(paired.ExpectedElectrons(p), reference.ExpectedElectrons(p));
+      ++compared;
+    }
+    for (int k = 0; k < 6; ++k) {
+      const double theta = -kPi + 2.0 * kPi * (k + 0.5) / 6;
+      double slope_p = 0.0, slope_r = 0.0;
+      const std::optional<double> rp =
+          paired.CrossingRadius(theta, 0.0, &slope_p);
+      const std::optional<double> rr =
+          reference.CrossingRadius(theta, 0.0, &slope_r);
+      ASSERT_EQ(rp.has_value(), rr.has_value());
+      if (!rp) continue;
+      ++crossings;
+      EXPECT_EQ(*rp, *rr);
+      EXPECT_EQ(slope_p, slope_r);
+    }
+  }
+  EXPECT_EQ(compared, 240);
+  EXPECT_GT(crossings, 20);
+}
+
+// On blocks of interior cells the ghost's Gaussian is factored into one
+// exp per row and one per column; the reference takes one exp per cell.
+// The terms agree to a few units of rounding of the exponent (< 30 at the
+// cut-off), so S to 1e-13 relative and the crossings to 1e-9 px, with the
+// Moon near the principal point so that the ghost lies on its limb.
+TEST(LimbSpreadModel, FactoredGhostSumEqualsThePerCellExp) {
+  const CameraModel camera = Camera();
+  Rng rng(321);
+  auto uniform = [&rng](double lo, double hi) {
+    return lo + (hi - lo) * Uniform01(&rng);
+  };
+  const OverexposureCalibration cal;
+  OverexposureCalibration no_ghost = cal;
+  no_ghost.ghost_fraction = 0.0;
+  double worst_relative = 0.0, worst_r = 0.0, ghost_part = 0.0;
+  double threshold = 0.0;
+  int crossings = 0;
+  for (int trial = 0; trial < 5; ++trial) {
+    const OverexposureScene scene = Scene(uniform(10.0, 80.0), uniform(-180, 180));
+    PixelCircle circle;
+    circle.center_px = Eigen::Vector2d(camera.cx_px + uniform(-30, 30),
+                                       camera.cy_px + uniform(-30, 30));
+    circle.radius_px = uniform(80.0, 220.0);
+    const LimbSpreadModel factored(cal, camera, scene, circle);
+    const LimbSpreadModel reference(cal, camera, scene, circle,
+                                    /*reference_disk_integration=*/true);
+    const LimbSpreadModel without(no_ghost, camera, scene, circle);
+    threshold = factored.ThresholdElectrons();
+    for (int k = 0; k < 30; ++k) {
+      const double theta = uniform(-kPi, kPi);
+      const double r = circle.radius_px + uniform(-5.0, 40.0);
+      const Eigen::Vector2d p =
+          circle.center_px +
+          r * Eigen::Vector2d(std::sin(theta), -std::cos(theta));
+      const double sr = reference.ExpectedElectrons(p);
+      ASSERT_GT(sr, 0.0);
+      worst_relative = std::max(
+          worst_relative, std::abs(factored.ExpectedElectrons(p) - sr) / sr);
+      ghost_part = std::max(ghost_part, sr - without.ExpectedElectrons(p));
+    }
+    for (int k = 0; k < 6; ++k) {
+      const double theta = -kPi + 2.0 * kPi * (k + 0.5) / 6;
+      const std::optional<double> rf = factored.CrossingRadius(theta);
+      const std::optional<double> rr = reference.CrossingRadius(theta);
+      ASSERT_EQ(rf.has_value(), rr.has_value());
+      if (!rf) continue;
+      ++crossings;
+      worst_r = std::max(worst_r, std::abs(*rf - *rr));
+    }
+  }
+  EXPECT_LT(worst_relative, 1e-13);
+  EXPECT_LT(worst_r, 1e-9);
+  EXPECT_GT(crossings, 10);
+  EXPECT_GT(ghost_part, 1e-4 * threshold);  // the ghost is on the limb
+}
+
 TEST(LunarLambert, NormalAlbedoAtZeroPhase) {
   // At alpha = 0, i = e: I/F = A for every mu (the definition of the normal
   // albedo for a Lommel-Seeliger-like law), with or without f(alpha).
@@ -309,6 +422,56 @@ TEST(CorrectOverexposedLimb, RecoversTheCircleFromItsPredictedContour) {
   EXPECT_NEAR(c.circle.radius_px, truth.radius_px, 0.03);
   EXPECT_NEAR((c.circle.center_px - truth.center_px).norm(), 0.0, 0.03);
   EXPECT_GT(c.mean_shift_px, 5.0);
+}
+
+// The crossing searches start from the shift of the previous hypothesis
+// (or angle) instead of the previous crossing radius (R + 5 sigma at
+// first): the roots are the same to the search's tolerance (it stops on a
+// Newton step or a bracket under 1e-3 px), so the corrected circle and the
+// mean shift agree to 1e-3 px, in fewer signal evaluations.
+TEST(CorrectOverexposedLimb, PredictedSearchStartsGiveTheSameCircle) {
+  Rng rng(5);
+  auto uniform = [&rng](double lo, double hi) {
+    return lo + (hi - lo) * Uniform01(&rng);
+  };
+  long evaluations_old = 0, evaluations_new = 0;
+  for (int trial = 0; trial < 4; ++trial) {
+    OverexposureCalibration predicted;
+    OverexposureCalibration former = predicted;
+    former.predict_crossing_guess = false;
+    const double alpha_deg = uniform(-180.0, 180.0);
+    const OverexposureScene scene = Scene(uniform(20.0, 90.0), alpha_deg);
+    const PixelCircle truth{
+        Eigen::Vector2d(uniform(300.0, 700.0), uniform(300.0, 700.0)),
+        uniform(80.0, 200.0)};
+    const LimbSpreadModel model(predicted, Camera(), scene, truth);
+    std::vector<Eigen::Vector2d> points;
+    for (int k = 0; k <= 40; ++k) {
+      const double theta = (alpha_deg - 60.0 + 120.0 * k / 40.0) * kDeg;
+      const std::optional<double> r = model.CrossingRadius(theta);
+      ASSERT_TRUE(r.has_value());
+      points.push_back(truth.center_px +
+                       *r * Eigen::Vector2d(std::sin(theta), -std::cos(theta)));
+    }
+    const CircleFit inflated = FitCircle(points, CircleFitMethod::kHyper);
+    ASSERT_EQ(inflated.status, LimbStatus::kOk);
+    const OverexposureCorrection a = CorrectOverexposedLimb(
+        points, inflated.circle, former, Camera(), scene,
+        CircleFitMethod::kHyper);
+    const OverexposureCorrection b = CorrectOverexposedLimb(
+        points, inflated.circle, predicted, Camera(), scene,
+        CircleFitMethod::kHyper);
+    ASSERT_TRUE(a.ok) << a.reason;
+    ASSERT_TRUE(b.ok) << b.reason;
+    EXPECT_EQ(a.iterations, b.iterations);
+    EXPECT_NEAR(b.circle.radius_px, a.circle.radius_px, 1e-3);
+    EXPECT_NEAR((b.circle.center_px - a.circle.center_px).norm(), 0.0, 1e-3);
+    EXPECT_NEAR(b.mean_shift_px, a.mean_shift_px, 1e-3);
+    evaluations_old += a.signal_evaluations;
+    evaluations_new += b.signal_evaluations;
+  }
+  EXPECT_GT(evaluations_old, 0);
+  EXPECT_LT(evaluations_new, evaluations_old);
 }
 
 // The spread grows with the photon count: longer exposure, larger shift.
