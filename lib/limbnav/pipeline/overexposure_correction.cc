@@ -226,18 +226,25 @@ LimbSpreadModel::LimbSpreadModel(const OverexposureCalibration& calibration,
   // Cells whose centre is beyond R + h/2 have no coverage.
   const double outer2 = (radius + 0.5 * h) * (radius + 0.5 * h);
   const double inv_radius = 1.0 / radius;
-  const std::size_t reserve =
-      static_cast<std::size_t>(kPi * (radius / h + 1.0) * (radius / h + 1.0));
-  cell_u_.reserve(reserve);
-  cell_v_.reserve(reserve);
-  cell_e_.reserve(reserve);
+  // Room for every cell of the square of blocks, not initialised (no
+  // capacity test per cell, no clearing).
+  const std::size_t capacity = static_cast<std::size_t>(2 * n_blocks * kBlock) *
+                               static_cast<std::size_t>(2 * n_blocks * kBlock);
+  cell_u_.reset(new double[capacity]);
+  cell_v_.reset(new double[capacity]);
+  cell_e_.reset(new double[capacity]);
+  double* const su = cell_u_.get();
+  double* const sv = cell_v_.get();
+  double* const se = cell_e_.get();
+  int n_cells = 0;
   double sum_u = 0.0, sum_v = 0.0;
   double be = 0.0, bu = 0.0, bv = 0.0, buu = 0.0;  // the current block
   int interior_stored = 0;  // cells of the current block from interior_pair
   auto store_cell = [&](double u, double v, double e) {
-    cell_u_.push_back(u);
-    cell_v_.push_back(v);
-    cell_e_.push_back(e);
+    su[n_cells] = u;
+    sv[n_cells] = v;
+    se[n_cells] = e;
+    ++n_cells;
     be += e;
     bu += e * u;
     bv += e * v;
@@ -270,44 +277,74 @@ LimbSpreadModel::LimbSpreadModel(const OverexposureCalibration& calibration,
   const __m128d v_inv_radius = _mm_set1_pd(inv_radius);
   const __m128d v_one = _mm_set1_pd(1.0);
   const __m128d v_tsx = _mm_set1_pd(toward_sun_.x());
-  const __m128d v_tsy = _mm_set1_pd(toward_sun_.y());
   const __m128d v_sin_g = _mm_set1_pd(sin_g_), v_cos_g = _mm_set1_pd(cos_g_);
   const __m128d v_k = _mm_set1_pd(k_if);
   const __m128d v_two_l = _mm_set1_pd(2.0 * weight_l_);
   const __m128d v_one_minus_l = _mm_set1_pd(1.0 - weight_l_);
+  const __m128d v_zero = _mm_setzero_pd();
+  const __m128d v_h = _mm_set1_pd(h);
+  const __m128d v_cu = _mm_set1_pd(circle_.center_px.x());
+  // The block's sums over the cells stored in pairs, by lane.
+  __m128d ve = v_zero, vu = v_zero, vv = v_zero, vuu = v_zero;
   // Two interior cells of a row at a time: BrightnessAt's terms in SSE2
-  // lanes (the same operations in the same order, so the same values).
-  auto interior_pair = [&](double dx0, double dx1, double dy) {
-    const __m128d x = _mm_mul_pd(_mm_set_pd(dx1, dx0), v_inv_radius);
-    const __m128d y = _mm_mul_pd(_mm_set1_pd(dy), v_inv_radius);
-    const __m128d rho2 = _mm_add_pd(_mm_mul_pd(x, x), _mm_mul_pd(y, y));
+  // lanes (the same operations in the same order, so the same values);
+  // y = dy / R, y2 = y y, y_sun = y toward_sun.y, v the row's image v.
+  auto interior_pair = [&](double dx0, double dx1, __m128d y2, __m128d y_sun,
+                           double v) {
+    const __m128d dx = _mm_set_pd(dx1, dx0);
+    const __m128d x = _mm_mul_pd(dx, v_inv_radius);
+    const __m128d rho2 = _mm_add_pd(_mm_mul_pd(x, x), y2);
     const __m128d mu = _mm_sqrt_pd(_mm_sub_pd(v_one, rho2));
-    const __m128d mu0 = _mm_add_pd(
-        _mm_mul_pd(v_sin_g,
-                   _mm_add_pd(_mm_mul_pd(x, v_tsx), _mm_mul_pd(y, v_tsy))),
-        _mm_mul_pd(v_cos_g, mu));
+    const __m128d mu0 =
+        _mm_add_pd(_mm_mul_pd(v_sin_g, _mm_add_pd(_mm_mul_pd(x, v_tsx), y_sun)),
+                   _mm_mul_pd(v_cos_g, mu));
     const __m128d bracket = _mm_add_pd(
         _mm_div_pd(_mm_mul_pd(v_two_l, mu0), _mm_add_pd(mu0, mu)),
         _mm_mul_pd(v_one_minus_l, mu0));
     const __m128d b = _mm_mul_pd(v_k, bracket);
-    double rho2_l[2], mu0_l[2], b_l[2];
-    _mm_storeu_pd(rho2_l, rho2);
-    _mm_storeu_pd(mu0_l, mu0);
-    _mm_storeu_pd(b_l, b);
-    const double dx[2] = {dx0, dx1};
-    for (int lane = 0; lane < 2; ++lane) {
-      // BrightnessAt's zero for rho >= 1 or mu0 <= 0, then b <= 0 skipped.
-      if (!(rho2_l[lane] < 1.0) || !(mu0_l[lane] > 0.0)) continue;
-      if (b_l[lane] <= 0.0) continue;
-      store_cell(circle_.center_px.x() + dx[lane],
-                 circle_.center_px.y() + dy, b_l[lane] * h * h);
-      ++interior_stored;
+    // BrightnessAt's zero for rho >= 1 or mu0 <= 0, then b <= 0 skipped.
+    const int lit = _mm_movemask_pd(
+        _mm_and_pd(_mm_cmplt_pd(rho2, v_one),
+                   _mm_and_pd(_mm_cmpgt_pd(mu0, v_zero),
+                              _mm_cmpgt_pd(b, v_zero))));
+    if (lit == 3) {
+      const __m128d e = _mm_mul_pd(_mm_mul_pd(b, v_h), v_h);
+      const __m128d u = _mm_add_pd(v_cu, dx);
+      const __m128d vr = _mm_set1_pd(v);
+      _mm_storeu_pd(su + n_cells, u);
+      _mm_storeu_pd(sv + n_cells, vr);
+      _mm_storeu_pd(se + n_cells, e);
+      n_cells += 2;
+      ve = _mm_add_pd(ve, e);
+      vu = _mm_add_pd(vu, _mm_mul_pd(e, u));
+      vv = _mm_add_pd(vv, _mm_mul_pd(e, vr));
+      vuu = _mm_add_pd(
+          vuu, _mm_mul_pd(e, _mm_add_pd(_mm_mul_pd(u, u), _mm_mul_pd(vr, vr))));
+      interior_stored += 2;
+      return;
     }
+    double b_l[2];
+    _mm_storeu_pd(b_l, b);
+    if (lit & 1) store_cell(circle_.center_px.x() + dx0, v, b_l[0] * h * h);
+    if (lit & 2) store_cell(circle_.center_px.x() + dx1, v, b_l[1] * h * h);
+  };
+  // Adds the pair sums to the block's.
+  auto flush_pairs = [&]() {
+    double l[2];
+    _mm_storeu_pd(l, ve);
+    be += l[0] + l[1];
+    _mm_storeu_pd(l, vu);
+    bu += l[0] + l[1];
+    _mm_storeu_pd(l, vv);
+    bv += l[0] + l[1];
+    _mm_storeu_pd(l, vuu);
+    buu += l[0] + l[1];
+    ve = vu = vv = vuu = v_zero;
   };
 #endif
   // One block of cells (bi, bj) and its aggregates.
   auto integrate_block = [&](int bi, int bj) {
-    const int begin = static_cast<int>(cell_e_.size());
+    const int begin = n_cells;
     be = bu = bv = buu = 0.0;
     interior_stored = 0;
     // Nearest point of the block's square of cell centres.
@@ -323,12 +360,17 @@ LimbSpreadModel::LimbSpreadModel(const OverexposureCalibration& calibration,
       const double dy = (j + 0.5) * h;
 #if defined(__SSE2__)
       if (pairs) {
+        const double dy2 = dy * dy;
+        const double y = dy * inv_radius;
+        const __m128d y2 = _mm_set1_pd(y * y);
+        const __m128d y_sun = _mm_set1_pd(y * toward_sun_.y());
+        const double v = circle_.center_px.y() + dy;
         for (int i = bi * kBlock; i < (bi + 1) * kBlock; i += 2) {
           const double dx0 = (i + 0.5) * h, dx1 = (i + 1.5) * h;
-          const double r2_0 = dx0 * dx0 + dy * dy;
-          const double r2_1 = dx1 * dx1 + dy * dy;
+          const double r2_0 = dx0 * dx0 + dy2;
+          const double r2_1 = dx1 * dx1 + dy2;
           if (r2_0 < inner2 && r2_1 < inner2) {
-            interior_pair(dx0, dx1, dy);
+            interior_pair(dx0, dx1, y2, y_sun, v);
           } else {
             general_cell(dx0, dy, r2_0);
             general_cell(dx1, dy, r2_1);
@@ -342,7 +384,10 @@ LimbSpreadModel::LimbSpreadModel(const OverexposureCalibration& calibration,
         general_cell(dx, dy, dx * dx + dy * dy);
       }
     }
-    const int end = static_cast<int>(cell_e_.size());
+#if defined(__SSE2__)
+    flush_pairs();
+#endif
+    const int end = n_cells;
     if (end == begin) return;
     const double cu = bu / be, cv = bv / be;
     block_u_.push_back(cu);
@@ -377,6 +422,7 @@ LimbSpreadModel::LimbSpreadModel(const OverexposureCalibration& calibration,
   for (int bj = -n_blocks; bj < n_blocks; ++bj) {
     for (int bi = -n_blocks; bi < n_blocks; ++bi) integrate_block(bi, bj);
   }
+  n_cells_ = n_cells;
   // Ghost cut-off: a cell at distance d (ghost plane) from the evaluation
   // point adds at most its energy times exp(-d^2 / (2 s_g^2)) (scaled by
   // f_g / (2 pi s_g^2)), and at most 2 d / (2 s_g^2) times that to dS/dr.

@@ -77,8 +77,7 @@
 // together add under ghost_cut_relative (1e-9) of the threshold level to S;
 // on blocks of interior cells it factors into one exp per row and one per
 // column. The direct term is a 1D convolution across the limb. Crossings
-// are found by safeguarded Newton steps on ln S (analytic dS/dr), started
-// at R plus the shift found for the previous hypothesis. Not modelled:
+// are found by safeguarded Newton steps on ln S (analytic dS/dr). Not modelled:
 // blooming (at 10 ms it spills about one pixel per column end, inside the
 // threshold contour; at long exposures it moves the top and bottom of the
 // blob and the correction is then biased), the DEM relief of the limb, and
@@ -91,6 +90,7 @@
 #define LIMBNAV_PIPELINE_OVEREXPOSURE_CORRECTION_H_
 
 #include <Eigen/Core>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -148,11 +148,15 @@ struct OverexposureCalibration {
   // point to add more than this fraction of the threshold level, all
   // skipped cells together (0: no cell skipped) [-].
   double ghost_cut_relative = 1e-9;
-  // Start each crossing search at R plus the shift found at that angle for
-  // the previous hypothesis (or at the previous angle); false: at the
-  // previous crossing radius, R + 5 sigma for the first hypothesis (the
-  // former start; the same roots to the search's tolerance).
-  bool predict_crossing_guess = true;
+  // true: start each crossing search at R plus the shift found at that
+  // angle for the previous hypothesis (or at the previous angle): the same
+  // roots to the search's 1e-3 px in about 27 % fewer signal evaluations,
+  // but the correction then stops at another iteration on some frames (its
+  // 0.01 px rule; 3 of the 865 realistic over-exposed frames change status),
+  // so it is off until that has its own tolerance study
+  // (docs/performance.md). false: at the previous crossing radius, R +
+  // 5 sigma for the first hypothesis.
+  bool predict_crossing_guess = false;
 
   // Throws limbnav::Error naming the first bad field.
   void Check() const;
@@ -184,7 +188,7 @@ class LimbSpreadModel {
   // default ones against: the disk integrated cell by cell with the general
   // edge-cell formula everywhere (the default takes interior cells two at a
   // time in SSE2 lanes and skips the blocks beyond the circle: the same
-  // cells and energies), and the ghost's Gaussian one exp per cell (the
+  // cells and energies, the blocks' sums in another order), and the ghost's Gaussian one exp per cell (the
   // default factors it by rows and columns on blocks of interior cells:
   // the same terms to rounding).
   LimbSpreadModel(const OverexposureCalibration& calibration,
@@ -211,7 +215,7 @@ class LimbSpreadModel {
                                        double* dlog_signal_dr) const;
   // Noise of a pixel at the threshold level [e- rms] (see the header).
   double ThresholdNoiseElectrons() const { return threshold_noise_e_; }
-  int num_cells() const { return static_cast<int>(cell_e_.size()); }
+  int num_cells() const { return n_cells_; }
   // Signal evaluations made by the crossing searches so far.
   long evaluations() const { return evaluations_; }
 
@@ -251,8 +255,9 @@ class LimbSpreadModel {
   // s^2 / r0^2 of the kernel alone.
   double halo_norm_ = 0.0, inv_r0_2_ = 0.0, halo_c_ = 0.0;
   // Cells of the lit disk, grouped by blocks of kBlock x kBlock cells:
-  // position [px] and energy [e-].
-  std::vector<double> cell_u_, cell_v_, cell_e_;
+  // position [px] and energy [e-] of the first n_cells_ entries.
+  std::unique_ptr<double[]> cell_u_, cell_v_, cell_e_;
+  int n_cells_ = 0;
   // Blocks: energy, centroid, per-axis second moment [px^2], cell range.
   std::vector<double> block_u_, block_v_, block_e_, block_s2_;
   std::vector<int> block_begin_, block_end_;

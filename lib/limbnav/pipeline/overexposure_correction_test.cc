@@ -137,8 +137,12 @@ TEST(LimbSpreadModel, VectorHaloSumMatchesTheScalarLoop) {
 // The disk integration takes interior cells two at a time in SSE2 lanes
 // and skips the blocks beyond the circle; the former loop (every cell
 // through the general edge-cell formula) is kept as the reference. Both
-// must give the same cells with the same energies, so S, dS/dr and the
-// crossings agree exactly; the cases cover odd and even half-widths, cell
+// give the same cells with the same energies, only the blocks' sums are
+// added in another order (by lanes). A block's variance comes from raw
+// second moments (|u|^2 ~ 3e5 px^2 against ~5 px^2: about 5 digits lost),
+// so the reordering moves the far blocks' smoothing term by ~1e-11 and S
+// by a few 1e-13: S must agree to 1e-12 relative, the crossings and their
+// slopes to 1e-9. The cases cover odd and even half-widths, cell
 // sizes, a terminator across the disk and a phase where L(alpha) < 0 (some
 // lit cells then have a negative radiance factor and are dropped). The
 // ghost is off: its sum differs by rounding (next test).
@@ -170,7 +174,9 @@ TEST(LimbSpreadModel, PairedDiskIntegrationEqualsTheCellByCellLoop) {
       const Eigen::Vector2d p =
           circle.center_px +
           r * Eigen::Vector2d(std::sin(theta), -std::cos(theta));
-      EXPECT_EQ(paired.ExpectedElectrons(p), reference.ExpectedElectrons(p));
+      const double sr = reference.ExpectedElectrons(p);
+      ASSERT_GT(sr, 0.0);
+      EXPECT_NEAR(paired.ExpectedElectrons(p), sr, 1e-12 * sr);
       ++compared;
     }
     for (int k = 0; k < 6; ++k) {
@@ -183,8 +189,8 @@ TEST(LimbSpreadModel, PairedDiskIntegrationEqualsTheCellByCellLoop) {
       ASSERT_EQ(rp.has_value(), rr.has_value());
       if (!rp) continue;
       ++crossings;
-      EXPECT_EQ(*rp, *rr);
-      EXPECT_EQ(slope_p, slope_r);
+      EXPECT_NEAR(*rp, *rr, 1e-9);
+      EXPECT_NEAR(slope_p, slope_r, 1e-9 * std::abs(slope_r));
     }
   }
   EXPECT_EQ(compared, 240);
@@ -194,8 +200,9 @@ TEST(LimbSpreadModel, PairedDiskIntegrationEqualsTheCellByCellLoop) {
 // On blocks of interior cells the ghost's Gaussian is factored into one
 // exp per row and one per column; the reference takes one exp per cell.
 // The terms agree to a few units of rounding of the exponent (< 30 at the
-// cut-off), so S to 1e-13 relative and the crossings to 1e-9 px, with the
-// Moon near the principal point so that the ghost lies on its limb.
+// cut-off); with the reordered block sums of the disk integration (test
+// above) S must agree to 1e-12 relative and the crossings to 1e-9 px, with
+// the Moon near the principal point so that the ghost lies on its limb.
 TEST(LimbSpreadModel, FactoredGhostSumEqualsThePerCellExp) {
   const CameraModel camera = Camera();
   Rng rng(321);
@@ -241,7 +248,7 @@ TEST(LimbSpreadModel, FactoredGhostSumEqualsThePerCellExp) {
       worst_r = std::max(worst_r, std::abs(*rf - *rr));
     }
   }
-  EXPECT_LT(worst_relative, 1e-13);
+  EXPECT_LT(worst_relative, 1e-12);
   EXPECT_LT(worst_r, 1e-9);
   EXPECT_GT(crossings, 10);
   EXPECT_GT(ghost_part, 1e-4 * threshold);  // the ghost is on the limb
@@ -436,9 +443,9 @@ TEST(CorrectOverexposedLimb, PredictedSearchStartsGiveTheSameCircle) {
   };
   long evaluations_old = 0, evaluations_new = 0;
   for (int trial = 0; trial < 4; ++trial) {
-    OverexposureCalibration predicted;
-    OverexposureCalibration former = predicted;
-    former.predict_crossing_guess = false;
+    OverexposureCalibration former;
+    OverexposureCalibration predicted = former;
+    predicted.predict_crossing_guess = true;
     const double alpha_deg = uniform(-180.0, 180.0);
     const OverexposureScene scene = Scene(uniform(20.0, 90.0), alpha_deg);
     const PixelCircle truth{
