@@ -423,6 +423,7 @@ LimbSpreadModel::LimbSpreadModel(const OverexposureCalibration& calibration,
     for (int bi = -n_blocks; bi < n_blocks; ++bi) integrate_block(bi, bj);
   }
   n_cells_ = n_cells;
+  FillHaloCoefficients();
   // Ghost cut-off: a cell at distance d (ghost plane) from the evaluation
   // point adds at most its energy times exp(-d^2 / (2 s_g^2)) (scaled by
   // f_g / (2 pi s_g^2)), and at most 2 d / (2 s_g^2) times that to dS/dr.
@@ -451,6 +452,25 @@ LimbSpreadModel::LimbSpreadModel(const OverexposureCalibration& calibration,
     const Eigen::Vector2d toward =
         Eigen::Vector2d(sum_u / total_e_, sum_v / total_e_) - principal_px_;
     if (toward.norm() > 1e-9) stray_dir_ = toward.normalized();
+  }
+}
+
+void LimbSpreadModel::FillHaloCoefficients() {
+  const double beta = cal_.halo_exponent;
+  const std::size_t n = block_e_.size();
+  halo_coef_.reserve(5 * n);
+  for (std::size_t b = 0; b < n; ++b) {
+    halo_coef_.push_back(block_e_[b] * block_c_[b] * beta);
+  }
+  for (std::size_t b = 0; b < n; ++b) {
+    halo_coef_.push_back(block_e_[b] * block_c_[b] * (beta + 1.0));
+  }
+  for (std::size_t b = 0; b < n; ++b) halo_coef_.push_back(-beta * block_e_[b]);
+  for (std::size_t b = 0; b < n; ++b) {
+    halo_coef_.push_back(-(beta + 1.0) * halo_coef_[b]);
+  }
+  for (std::size_t b = 0; b < n; ++b) {
+    halo_coef_.push_back((beta + 2.0) * halo_coef_[n + b]);
   }
 }
 
@@ -604,55 +624,95 @@ void LimbSpreadModel::Evaluate(double r,
 #if defined(__SSE2__)
 // The halo sum of Evaluate for beta = 1.5, two sources at a time in SSE2
 // lanes: the same terms (kernel q^-1.5 (1 + c (1.5 / q - 2.5 / q^2)) and
-// its r derivative), far blocks as one source, the cells of the near ones;
-// only the order of the additions differs (two lanes, far blocks first).
+// its r derivative), far blocks as one source, the cells of the near ones.
+// The terms are regrouped with the energy folded into per-source
+// coefficients (FillHaloCoefficients), which changes only their rounding:
+// with i = 1/q, b = beta,
+//   e q^-b a      = q^-b (e + i (e c b - e c (b+1) i)),
+//   e df/dq       = q^-b i (-b e + i (-(b+1) e c b + (b+2) e c (b+1) i)),
+// and the factor 2/r0^2 of dq/dr applied once to the sum. Cells of the
+// near blocks have c = halo_c_ (0 without smoothing: then just e q^-b and
+// -b e q^-b i). The additions run in another order (two lanes, far blocks
+// first).
 void LimbSpreadModel::HaloSumSse2(double pu,
                                   double pv,
                                   const Eigen::Vector2d& unit,
                                   double* sum,
                                   double* dsum) const {
   const __m128d one = _mm_set1_pd(1.0);
-  const __m128d beta = _mm_set1_pd(1.5), b1 = _mm_set1_pd(2.5);
-  const __m128d two_b1 = _mm_set1_pd(5.0);
   const __m128d inv_r02 = _mm_set1_pd(inv_r0_2_);
-  const __m128d two_inv_r02 = _mm_set1_pd(2.0 * inv_r0_2_);
   const __m128d vpu = _mm_set1_pd(pu), vpv = _mm_set1_pd(pv);
   const __m128d ux = _mm_set1_pd(unit.x()), uy = _mm_set1_pd(unit.y());
   __m128d acc = _mm_setzero_pd(), dacc = _mm_setzero_pd();
-  // Adds the terms of sources at offsets (du, dv), energies e, smoothing c,
-  // in the lanes selected by mask (all ones or zero).
-  auto add2 = [&](__m128d du, __m128d dv, __m128d e, __m128d c,
-                  __m128d mask) {
+  // q^-b and 1/q of sources at offsets (du, dv), and the offset along u.
+  auto kernel = [&](__m128d du, __m128d dv, __m128d* qb, __m128d* iq,
+                    __m128d* along) {
     const __m128d q = _mm_add_pd(
         one,
         _mm_mul_pd(_mm_add_pd(_mm_mul_pd(du, du), _mm_mul_pd(dv, dv)),
                    inv_r02));
-    const __m128d iq = _mm_div_pd(one, q);
-    const __m128d qb = _mm_div_pd(iq, _mm_sqrt_pd(q));
-    const __m128d iq2 = _mm_mul_pd(iq, iq);
-    const __m128d a = _mm_add_pd(
-        one,
-        _mm_mul_pd(c, _mm_sub_pd(_mm_mul_pd(beta, iq), _mm_mul_pd(b1, iq2))));
-    acc = _mm_add_pd(acc, _mm_and_pd(mask, _mm_mul_pd(_mm_mul_pd(e, qb), a)));
-    const __m128d da = _mm_mul_pd(
-        c,
-        _mm_add_pd(_mm_mul_pd(_mm_sub_pd(_mm_setzero_pd(), beta), iq2),
-                   _mm_mul_pd(two_b1, _mm_mul_pd(iq2, iq))));
-    const __m128d df =
-        _mm_add_pd(_mm_mul_pd(_mm_sub_pd(_mm_setzero_pd(), beta),
-                              _mm_mul_pd(_mm_mul_pd(qb, iq), a)),
-                   _mm_mul_pd(qb, da));
-    const __m128d along =
-        _mm_add_pd(_mm_mul_pd(du, ux), _mm_mul_pd(dv, uy));
-    dacc = _mm_add_pd(
-        dacc,
-        _mm_and_pd(mask,
-                   _mm_mul_pd(_mm_mul_pd(_mm_mul_pd(e, df), along),
-                              two_inv_r02)));
+    *iq = _mm_div_pd(one, q);
+    *qb = _mm_div_pd(*iq, _mm_sqrt_pd(q));
+    *along = _mm_add_pd(_mm_mul_pd(du, ux), _mm_mul_pd(dv, uy));
+  };
+  // Sources with coefficients (e, A = e c b, B = e c (b+1), P0 = -b e,
+  // P1 = -(b+1) A, P2 = (b+2) B) in the lanes selected by mask.
+  auto add_smoothed = [&](__m128d du, __m128d dv, __m128d e, __m128d ca,
+                          __m128d cb, __m128d p0, __m128d p1, __m128d p2,
+                          __m128d mask) {
+    __m128d qb, iq, along;
+    kernel(du, dv, &qb, &iq, &along);
+    const __m128d value = _mm_mul_pd(
+        qb, _mm_add_pd(e, _mm_mul_pd(iq, _mm_sub_pd(ca, _mm_mul_pd(cb, iq)))));
+    acc = _mm_add_pd(acc, _mm_and_pd(mask, value));
+    const __m128d slope = _mm_mul_pd(
+        _mm_mul_pd(qb, iq),
+        _mm_add_pd(p0, _mm_mul_pd(iq, _mm_add_pd(p1, _mm_mul_pd(p2, iq)))));
+    dacc = _mm_add_pd(dacc, _mm_and_pd(mask, _mm_mul_pd(slope, along)));
+  };
+  const double beta = 1.5;
+  const std::size_t nb = block_e_.size();
+  const double* const ca = halo_coef_.data();
+  const double* const cb = ca + nb;
+  const double* const p0 = cb + nb;
+  const double* const p1 = p0 + nb;
+  const double* const p2 = p1 + nb;
+  auto add_blocks = [&](int b, __m128d du, __m128d dv, __m128d mask) {
+    add_smoothed(du, dv, _mm_loadu_pd(&block_e_[b]), _mm_loadu_pd(ca + b),
+                 _mm_loadu_pd(cb + b), _mm_loadu_pd(p0 + b),
+                 _mm_loadu_pd(p1 + b), _mm_loadu_pd(p2 + b), mask);
+  };
+  auto add_block = [&](int b, double du, double dv, __m128d mask) {
+    add_smoothed(_mm_set1_pd(du), _mm_set1_pd(dv), _mm_set1_pd(block_e_[b]),
+                 _mm_set1_pd(ca[b]), _mm_set1_pd(cb[b]), _mm_set1_pd(p0[b]),
+                 _mm_set1_pd(p1[b]), _mm_set1_pd(p2[b]), mask);
+  };
+  const __m128d cell_ca = _mm_set1_pd(halo_c_ * beta);
+  const __m128d cell_cb = _mm_set1_pd(halo_c_ * (beta + 1.0));
+  const __m128d minus_beta = _mm_set1_pd(-beta);
+  const __m128d cell_p1 = _mm_set1_pd(-(beta + 1.0) * halo_c_ * beta);
+  const __m128d cell_p2 = _mm_set1_pd((beta + 2.0) * halo_c_ * (beta + 1.0));
+  const bool plain_cells = halo_c_ == 0.0;
+  auto add_cells = [&](__m128d du, __m128d dv, __m128d e, __m128d mask) {
+    if (plain_cells) {
+      __m128d qb, iq, along;
+      kernel(du, dv, &qb, &iq, &along);
+      const __m128d value = _mm_mul_pd(e, qb);
+      acc = _mm_add_pd(acc, _mm_and_pd(mask, value));
+      dacc = _mm_add_pd(
+          dacc,
+          _mm_and_pd(mask, _mm_mul_pd(_mm_mul_pd(_mm_mul_pd(minus_beta, value),
+                                                 iq),
+                                      along)));
+      return;
+    }
+    add_smoothed(du, dv, e, _mm_mul_pd(e, cell_ca), _mm_mul_pd(e, cell_cb),
+                 _mm_mul_pd(minus_beta, e), _mm_mul_pd(e, cell_p1),
+                 _mm_mul_pd(e, cell_p2), mask);
   };
   const __m128d all = _mm_castsi128_pd(_mm_set1_epi32(-1));
-  const __m128d far2 = _mm_set1_pd(far_distance2_px2_);
   const __m128d lane0 = _mm_castsi128_pd(_mm_set_epi32(0, 0, -1, -1));
+  const __m128d far2 = _mm_set1_pd(far_distance2_px2_);
   thread_local std::vector<int> near;
   near.clear();
   const int n_blocks = static_cast<int>(block_e_.size());
@@ -663,41 +723,36 @@ void LimbSpreadModel::HaloSumSse2(double pu,
     const __m128d d2 = _mm_add_pd(_mm_mul_pd(du, du), _mm_mul_pd(dv, dv));
     const __m128d far = _mm_cmpgt_pd(d2, far2);
     const int bits = _mm_movemask_pd(far);
-    if (bits != 0) {
-      add2(du, dv, _mm_loadu_pd(&block_e_[b]), _mm_loadu_pd(&block_c_[b]),
-           far);
-    }
+    if (bits != 0) add_blocks(b, du, dv, far);
     if (!(bits & 1)) near.push_back(b);
     if (!(bits & 2)) near.push_back(b + 1);
   }
   for (; b < n_blocks; ++b) {
     const double du = pu - block_u_[b], dv = pv - block_v_[b];
     if (du * du + dv * dv > far_distance2_px2_) {
-      add2(_mm_set1_pd(du), _mm_set1_pd(dv), _mm_set1_pd(block_e_[b]),
-           _mm_set1_pd(block_c_[b]), lane0);
+      add_block(b, du, dv, lane0);
     } else {
       near.push_back(b);
     }
   }
-  const __m128d c_cell = _mm_set1_pd(halo_c_);
   for (int nb : near) {
     int i = block_begin_[nb];
     const int end = block_end_[nb];
     for (; i + 1 < end; i += 2) {
-      add2(_mm_sub_pd(vpu, _mm_loadu_pd(&cell_u_[i])),
-           _mm_sub_pd(vpv, _mm_loadu_pd(&cell_v_[i])),
-           _mm_loadu_pd(&cell_e_[i]), c_cell, all);
+      add_cells(_mm_sub_pd(vpu, _mm_loadu_pd(&cell_u_[i])),
+                _mm_sub_pd(vpv, _mm_loadu_pd(&cell_v_[i])),
+                _mm_loadu_pd(&cell_e_[i]), all);
     }
     if (i < end) {
-      add2(_mm_set1_pd(pu - cell_u_[i]), _mm_set1_pd(pv - cell_v_[i]),
-           _mm_set1_pd(cell_e_[i]), c_cell, lane0);
+      add_cells(_mm_set1_pd(pu - cell_u_[i]), _mm_set1_pd(pv - cell_v_[i]),
+                _mm_set1_pd(cell_e_[i]), lane0);
     }
   }
   double lanes[2], dlanes[2];
   _mm_storeu_pd(lanes, acc);
   _mm_storeu_pd(dlanes, dacc);
   *sum = lanes[0] + lanes[1];
-  *dsum = dlanes[0] + dlanes[1];
+  *dsum = (dlanes[0] + dlanes[1]) * (2.0 * inv_r0_2_);
 }
 #endif
 

@@ -221,6 +221,7 @@ class LimbSpreadModel {
 
  private:
   double BrightnessAt(double x, double y) const;  // e-/px at unit-disk (x, y)
+  void FillHaloCoefficients();  // halo_coef_ from the blocks
   // Direct (PSF-blurred) image at radius r along the unit vector u.
   double Direct(double r, const Eigen::Vector2d& unit) const;
   // S at c + r u and dS/dr.
@@ -262,6 +263,9 @@ class LimbSpreadModel {
   std::vector<double> block_u_, block_v_, block_e_, block_s2_;
   std::vector<int> block_begin_, block_end_;
   std::vector<double> block_c_;       // far-field smoothing c of a block
+  // The blocks' halo coefficients of HaloSumSse2, five runs of one per
+  // block: e c b, e c (b+1), -b e, -(b+1) e c b, (b+2) e c (b+1), b = beta.
+  std::vector<double> halo_coef_;
   std::vector<double> block_radius_;  // farthest cell from the centroid [px]
   // Blocks of kBlock x kBlock interior lit cells in row order (cells on a
   // grid: the ghost's Gaussian factors by rows and columns).

@@ -84,29 +84,32 @@ TEST(LimbSpreadModel, SkippedGhostBlocksChangeTheSignalByUnderTheBound) {
 // The halo sum for beta = 1.5 runs two sources at a time in SSE2 lanes;
 // any other beta takes the scalar loop with std::pow. With beta 1e-12
 // (relative) away from 1.5 the kernel changes by about 2e-11 relative, so
-// the two paths must agree to 1e-10 in S and dS/dr-driven crossings to
-// 1e-8 px; the halo is switched on alone (no ghost, no stray light).
+// the two paths must agree to 1e-10 in S, the crossings to 1e-8 px and the
+// slopes of ln S there (analytic dS/dr) to 1e-8; the halo is switched on
+// alone (no ghost, no stray light).
 TEST(LimbSpreadModel, VectorHaloSumMatchesTheScalarLoop) {
   const CameraModel camera = Camera();
   const OverexposureScene scene = Scene(35.0, -60.0);
-  OverexposureCalibration lanes;
-  lanes.halo_exponent = 1.5;
-  lanes.halo_smoothing_px = 1.5;
-  lanes.ghost_fraction = 0.0;
-  lanes.stray_fraction = 0.0;
-  OverexposureCalibration scalar = lanes;
-  scalar.halo_exponent = 1.5 * (1.0 + 1e-12);
   Rng rng(91);
   auto uniform = [&rng](double lo, double hi) {
     return lo + (hi - lo) * Uniform01(&rng);
   };
-  double worst_relative = 0.0, worst_r = 0.0;
+  double worst_relative = 0.0, worst_r = 0.0, worst_slope = 0.0;
   int crossings = 0;
-  for (int trial = 0; trial < 5; ++trial) {
+  // With smoothing the near cells take the smoothed kernel; without (the
+  // chain's setting) the plain one.
+  for (int trial = 0; trial < 10; ++trial) {
+    OverexposureCalibration lanes;
+    lanes.halo_exponent = 1.5;
+    lanes.halo_smoothing_px = trial % 2 == 0 ? 1.5 : 0.0;
+    lanes.ghost_fraction = 0.0;
+    lanes.stray_fraction = 0.0;
+    OverexposureCalibration scalar = lanes;
+    scalar.halo_exponent = 1.5 * (1.0 + 1e-12);
     PixelCircle circle;
     circle.center_px =
         Eigen::Vector2d(uniform(300.0, 700.0), uniform(300.0, 700.0));
-    circle.radius_px = uniform(70.0, 200.0) + 0.5 * trial;  // odd counts too
+    circle.radius_px = uniform(70.0, 200.0) + 0.25 * trial;  // odd counts too
     const LimbSpreadModel a(lanes, camera, scene, circle);
     const LimbSpreadModel b(scalar, camera, scene, circle);
     for (int k = 0; k < 40; ++k) {
@@ -121,17 +124,22 @@ TEST(LimbSpreadModel, VectorHaloSumMatchesTheScalarLoop) {
     }
     for (int k = 0; k < 8; ++k) {
       const double theta = -kPi + 2.0 * kPi * (k + 0.5) / 8;
-      const std::optional<double> ra = a.CrossingRadius(theta);
-      const std::optional<double> rb = b.CrossingRadius(theta);
+      double slope_a = 0.0, slope_b = 0.0;
+      const std::optional<double> ra = a.CrossingRadius(theta, 0.0, &slope_a);
+      const std::optional<double> rb = b.CrossingRadius(theta, 0.0, &slope_b);
       ASSERT_EQ(ra.has_value(), rb.has_value());
       if (!ra) continue;
       ++crossings;
       worst_r = std::max(worst_r, std::abs(*ra - *rb));
+      // d ln S / dr from the analytic derivative of each path.
+      worst_slope = std::max(worst_slope,
+                             std::abs(slope_a - slope_b) / std::abs(slope_b));
     }
   }
   EXPECT_LT(worst_relative, 1e-10);
   EXPECT_LT(worst_r, 1e-8);
-  EXPECT_GT(crossings, 10);
+  EXPECT_LT(worst_slope, 1e-8);
+  EXPECT_GT(crossings, 20);
 }
 
 // The disk integration takes interior cells two at a time in SSE2 lanes
