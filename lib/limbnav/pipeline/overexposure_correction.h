@@ -72,11 +72,11 @@
 // blocks of 4 x 4 cells farther than 2.5 block sizes from the evaluation
 // point count as one source at their centroid, their spread entering the
 // kernel's second-order smoothing term (s^2 += the block's per-axis
-// variance). The ghost's Gaussian sum skips the blocks whose
-// every cell is so far from the evaluation point that all the skipped cells
-// together add under ghost_cut_relative (1e-9) of the threshold level to S;
-// on blocks of interior cells it factors into one exp per row and one per
-// column. The direct term is a 1D convolution across the limb. Crossings
+// variance). The ghost's Gaussian sum skips the blocks whose every cell is
+// so far from the evaluation point that all the skipped cells together add
+// under ghost_cut_relative (1e-9) of the threshold level to S; on blocks of
+// interior cells it factors into one exp per row and one per column. The
+// direct term is a 1D convolution across the limb. Crossings
 // are found by safeguarded Newton steps on ln S (analytic dS/dr). Not modelled:
 // blooming (at 10 ms it spills about one pixel per column end, inside the
 // threshold contour; at long exposures it moves the top and bottom of the
@@ -188,9 +188,9 @@ class LimbSpreadModel {
   // default ones against: the disk integrated cell by cell with the general
   // edge-cell formula everywhere (the default takes interior cells two at a
   // time in SSE2 lanes and skips the blocks beyond the circle: the same
-  // cells and energies, the blocks' sums in another order), and the ghost's Gaussian one exp per cell (the
-  // default factors it by rows and columns on blocks of interior cells:
-  // the same terms to rounding).
+  // cells and energies, the blocks' sums in another order), and the ghost's
+  // Gaussian one exp per cell (the default factors it by rows and columns
+  // on blocks of interior cells: the same terms to rounding).
   LimbSpreadModel(const OverexposureCalibration& calibration,
                   const CameraModel& camera,
                   const OverexposureScene& scene,
@@ -216,7 +216,8 @@ class LimbSpreadModel {
   // Noise of a pixel at the threshold level [e- rms] (see the header).
   double ThresholdNoiseElectrons() const { return threshold_noise_e_; }
   int num_cells() const { return n_cells_; }
-  // Signal evaluations made by the crossing searches so far.
+  // Signal evaluations made by the crossing searches so far (a counter
+  // updated by the const searches: a model is used by one thread).
   long evaluations() const { return evaluations_; }
 
  private:
