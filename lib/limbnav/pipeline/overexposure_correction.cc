@@ -159,7 +159,8 @@ constexpr double kFarBlocks = 2.5;  // far-field distance in block sizes
 LimbSpreadModel::LimbSpreadModel(const OverexposureCalibration& calibration,
                                  const CameraModel& camera,
                                  const OverexposureScene& scene,
-                                 const PixelCircle& circle)
+                                 const PixelCircle& circle,
+                                 bool reference_disk_integration)
     : cal_(calibration), circle_(circle) {
   LIMBNAV_REQUIRE(circle.radius_px > 0.0 && circle.center_px.allFinite(),
                   "LimbSpreadModel: the limb circle must be finite with a "
@@ -225,74 +226,204 @@ LimbSpreadModel::LimbSpreadModel(const OverexposureCalibration& calibration,
   // Cells whose centre is beyond R + h/2 have no coverage.
   const double outer2 = (radius + 0.5 * h) * (radius + 0.5 * h);
   const double inv_radius = 1.0 / radius;
-  const std::size_t reserve =
-      static_cast<std::size_t>(kPi * (radius / h + 1.0) * (radius / h + 1.0));
-  cell_u_.reserve(reserve);
-  cell_v_.reserve(reserve);
-  cell_e_.reserve(reserve);
+  // Room for every cell of the square of blocks, not initialised (no
+  // capacity test per cell, no clearing).
+  const std::size_t capacity = static_cast<std::size_t>(2 * n_blocks * kBlock) *
+                               static_cast<std::size_t>(2 * n_blocks * kBlock);
+  cell_u_.reset(new double[capacity]);
+  cell_v_.reset(new double[capacity]);
+  cell_e_.reset(new double[capacity]);
+  double* const su = cell_u_.get();
+  double* const sv = cell_v_.get();
+  double* const se = cell_e_.get();
+  int n_cells = 0;
   double sum_u = 0.0, sum_v = 0.0;
-  for (int bj = -n_blocks; bj < n_blocks; ++bj) {
-    for (int bi = -n_blocks; bi < n_blocks; ++bi) {
-      const int begin = static_cast<int>(cell_e_.size());
-      double be = 0.0, bu = 0.0, bv = 0.0, buu = 0.0;
-      for (int j = bj * kBlock; j < (bj + 1) * kBlock; ++j) {
-        const double dy = (j + 0.5) * h;
-        for (int i = bi * kBlock; i < (bi + 1) * kBlock; ++i) {
-          const double dx = (i + 0.5) * h;
-          const double r2 = dx * dx + dy * dy;
-          if (r2 >= outer2) continue;  // no coverage
-          const double r = std::sqrt(r2);
-          const double coverage = std::min(1.0, (radius - r) / h + 0.5);
-          // Middle of the covered radial part of an edge cell.
-          const double scale = coverage < 1.0 && r > 0.0
-                                   ? 0.5 * (r - 0.5 * h + radius) / r
-                                   : 1.0;
-          const double b =
-              BrightnessAt(dx * scale * inv_radius, dy * scale * inv_radius);
-          if (b <= 0.0) continue;
-          const double e = b * coverage * h * h;
-          const double u = circle_.center_px.x() + dx * scale;
-          const double v = circle_.center_px.y() + dy * scale;
-          cell_u_.push_back(u);
-          cell_v_.push_back(v);
-          cell_e_.push_back(e);
-          be += e;
-          bu += e * u;
-          bv += e * v;
-          buu += e * (u * u + v * v);
-        }
-      }
-      const int end = static_cast<int>(cell_e_.size());
-      if (end == begin) continue;
-      const double cu = bu / be, cv = bv / be;
-      block_u_.push_back(cu);
-      block_v_.push_back(cv);
-      block_e_.push_back(be);
-      // Per-axis variance of the block's energy, plus that of one cell.
-      block_s2_.push_back(std::max(0.0, 0.5 * (buu / be - cu * cu - cv * cv)) +
-                          h * h / 12.0);
-      block_c_.push_back(halo_c_ + 2.0 * cal_.halo_exponent *
-                                       block_s2_.back() * inv_r0_2_);
-      block_begin_.push_back(begin);
-      block_end_.push_back(end);
-      // Every cell of the block lies in its square of cells, or at most
-      // h/2 inside the circle from it (the edge cells' radial shift): the
-      // farthest corner of the square from the centroid, plus h, bounds
-      // the distance of its cells from the centroid.
-      double corner2 = 0.0;
-      for (int corner = 0; corner < 4; ++corner) {
-        const double x = circle_.center_px.x() +
-                         (corner & 1 ? bi + 1 : bi) * kBlock * h - cu;
-        const double y = circle_.center_px.y() +
-                         (corner & 2 ? bj + 1 : bj) * kBlock * h - cv;
-        corner2 = std::max(corner2, x * x + y * y);
-      }
-      block_radius_.push_back(std::sqrt(corner2) + h);
-      total_e_ += be;
-      sum_u += bu;
-      sum_v += bv;
+  double be = 0.0, bu = 0.0, bv = 0.0, buu = 0.0;  // the current block
+  int interior_stored = 0;  // cells of the current block from interior_pair
+  auto store_cell = [&](double u, double v, double e) {
+    su[n_cells] = u;
+    sv[n_cells] = v;
+    se[n_cells] = e;
+    ++n_cells;
+    be += e;
+    bu += e * u;
+    bv += e * v;
+    buu += e * (u * u + v * v);
+  };
+  // Any cell (centre at (dx, dy) from the circle's centre).
+  auto general_cell = [&](double dx, double dy, double r2) {
+    if (r2 >= outer2) return;  // no coverage
+    const double r = std::sqrt(r2);
+    const double coverage = std::min(1.0, (radius - r) / h + 0.5);
+    // Middle of the covered radial part of an edge cell.
+    const double scale =
+        coverage < 1.0 && r > 0.0 ? 0.5 * (r - 0.5 * h + radius) / r : 1.0;
+    const double b =
+        BrightnessAt(dx * scale * inv_radius, dy * scale * inv_radius);
+    if (b <= 0.0) return;
+    store_cell(circle_.center_px.x() + dx * scale,
+               circle_.center_px.y() + dy * scale, b * coverage * h * h);
+  };
+  // A block wholly beyond R + h/2 has no cell with coverage. Cells whose
+  // centre lies within R - h/2 (less a margin far above the rounding of r)
+  // have coverage 1 and scale 1 in general_cell: the same terms without its
+  // square root and min.
+#if defined(__SSE2__)
+  static_assert(kBlock % 2 == 0, "cells are taken in pairs along a row");
+  const double inner = radius - 0.5 * h - 1e-6 * h;
+  const double inner2 = inner > 0.0 ? inner * inner : -1.0;
+  const bool pairs = !reference_disk_integration;
+  const double k_if = e_per_if_ * albedo_f_;
+  const __m128d v_inv_radius = _mm_set1_pd(inv_radius);
+  const __m128d v_one = _mm_set1_pd(1.0);
+  const __m128d v_tsx = _mm_set1_pd(toward_sun_.x());
+  const __m128d v_sin_g = _mm_set1_pd(sin_g_), v_cos_g = _mm_set1_pd(cos_g_);
+  const __m128d v_k = _mm_set1_pd(k_if);
+  const __m128d v_two_l = _mm_set1_pd(2.0 * weight_l_);
+  const __m128d v_one_minus_l = _mm_set1_pd(1.0 - weight_l_);
+  const __m128d v_zero = _mm_setzero_pd();
+  const __m128d v_h = _mm_set1_pd(h);
+  const __m128d v_cu = _mm_set1_pd(circle_.center_px.x());
+  // The block's sums over the cells stored in pairs, by lane.
+  __m128d ve = v_zero, vu = v_zero, vv = v_zero, vuu = v_zero;
+  // Two interior cells of a row at a time: BrightnessAt's terms in SSE2
+  // lanes (the same operations in the same order, so the same values);
+  // y = dy / R, y2 = y y, y_sun = y toward_sun.y, v the row's image v.
+  auto interior_pair = [&](double dx0, double dx1, __m128d y2, __m128d y_sun,
+                           double v) {
+    const __m128d dx = _mm_set_pd(dx1, dx0);
+    const __m128d x = _mm_mul_pd(dx, v_inv_radius);
+    const __m128d rho2 = _mm_add_pd(_mm_mul_pd(x, x), y2);
+    const __m128d mu = _mm_sqrt_pd(_mm_sub_pd(v_one, rho2));
+    const __m128d mu0 =
+        _mm_add_pd(_mm_mul_pd(v_sin_g, _mm_add_pd(_mm_mul_pd(x, v_tsx), y_sun)),
+                   _mm_mul_pd(v_cos_g, mu));
+    const __m128d bracket = _mm_add_pd(
+        _mm_div_pd(_mm_mul_pd(v_two_l, mu0), _mm_add_pd(mu0, mu)),
+        _mm_mul_pd(v_one_minus_l, mu0));
+    const __m128d b = _mm_mul_pd(v_k, bracket);
+    // BrightnessAt's zero for rho >= 1 or mu0 <= 0, then b <= 0 skipped.
+    const int lit = _mm_movemask_pd(
+        _mm_and_pd(_mm_cmplt_pd(rho2, v_one),
+                   _mm_and_pd(_mm_cmpgt_pd(mu0, v_zero),
+                              _mm_cmpgt_pd(b, v_zero))));
+    if (lit == 3) {
+      const __m128d e = _mm_mul_pd(_mm_mul_pd(b, v_h), v_h);
+      const __m128d u = _mm_add_pd(v_cu, dx);
+      const __m128d vr = _mm_set1_pd(v);
+      _mm_storeu_pd(su + n_cells, u);
+      _mm_storeu_pd(sv + n_cells, vr);
+      _mm_storeu_pd(se + n_cells, e);
+      n_cells += 2;
+      ve = _mm_add_pd(ve, e);
+      vu = _mm_add_pd(vu, _mm_mul_pd(e, u));
+      vv = _mm_add_pd(vv, _mm_mul_pd(e, vr));
+      vuu = _mm_add_pd(
+          vuu, _mm_mul_pd(e, _mm_add_pd(_mm_mul_pd(u, u), _mm_mul_pd(vr, vr))));
+      interior_stored += 2;
+      return;
     }
+    double b_l[2];
+    _mm_storeu_pd(b_l, b);
+    if (lit & 1) store_cell(circle_.center_px.x() + dx0, v, b_l[0] * h * h);
+    if (lit & 2) store_cell(circle_.center_px.x() + dx1, v, b_l[1] * h * h);
+  };
+  // Adds the pair sums to the block's.
+  auto flush_pairs = [&]() {
+    double l[2];
+    _mm_storeu_pd(l, ve);
+    be += l[0] + l[1];
+    _mm_storeu_pd(l, vu);
+    bu += l[0] + l[1];
+    _mm_storeu_pd(l, vv);
+    bv += l[0] + l[1];
+    _mm_storeu_pd(l, vuu);
+    buu += l[0] + l[1];
+    ve = vu = vv = vuu = v_zero;
+  };
+#endif
+  // One block of cells (bi, bj) and its aggregates.
+  auto integrate_block = [&](int bi, int bj) {
+    const int begin = n_cells;
+    be = bu = bv = buu = 0.0;
+    interior_stored = 0;
+    // Nearest point of the block's square of cell centres.
+    const double x_near = std::clamp(
+        0.0, (bi * kBlock + 0.5) * h, ((bi + 1) * kBlock - 0.5) * h);
+    const double y_near = std::clamp(
+        0.0, (bj * kBlock + 0.5) * h, ((bj + 1) * kBlock - 0.5) * h);
+    if (!reference_disk_integration &&
+        x_near * x_near + y_near * y_near >= outer2) {
+      return;
+    }
+    for (int j = bj * kBlock; j < (bj + 1) * kBlock; ++j) {
+      const double dy = (j + 0.5) * h;
+#if defined(__SSE2__)
+      if (pairs) {
+        const double dy2 = dy * dy;
+        const double y = dy * inv_radius;
+        const __m128d y2 = _mm_set1_pd(y * y);
+        const __m128d y_sun = _mm_set1_pd(y * toward_sun_.y());
+        const double v = circle_.center_px.y() + dy;
+        for (int i = bi * kBlock; i < (bi + 1) * kBlock; i += 2) {
+          const double dx0 = (i + 0.5) * h, dx1 = (i + 1.5) * h;
+          const double r2_0 = dx0 * dx0 + dy2;
+          const double r2_1 = dx1 * dx1 + dy2;
+          if (r2_0 < inner2 && r2_1 < inner2) {
+            interior_pair(dx0, dx1, y2, y_sun, v);
+          } else {
+            general_cell(dx0, dy, r2_0);
+            general_cell(dx1, dy, r2_1);
+          }
+        }
+        continue;
+      }
+#endif
+      for (int i = bi * kBlock; i < (bi + 1) * kBlock; ++i) {
+        const double dx = (i + 0.5) * h;
+        general_cell(dx, dy, dx * dx + dy * dy);
+      }
+    }
+#if defined(__SSE2__)
+    flush_pairs();
+#endif
+    const int end = n_cells;
+    if (end == begin) return;
+    const double cu = bu / be, cv = bv / be;
+    block_u_.push_back(cu);
+    block_v_.push_back(cv);
+    block_e_.push_back(be);
+    // Per-axis variance of the block's energy, plus that of one cell.
+    block_s2_.push_back(std::max(0.0, 0.5 * (buu / be - cu * cu - cv * cv)) +
+                        h * h / 12.0);
+    block_c_.push_back(halo_c_ + 2.0 * cal_.halo_exponent *
+                                     block_s2_.back() * inv_r0_2_);
+    block_begin_.push_back(begin);
+    block_end_.push_back(end);
+    // Every cell interior and lit: a regular grid, row by row.
+    block_regular_.push_back(interior_stored == kBlock * kBlock);
+    // Every cell of the block lies in its square of cells, or at most
+    // h/2 inside the circle from it (the edge cells' radial shift): the
+    // farthest corner of the square from the centroid, plus h, bounds
+    // the distance of its cells from the centroid.
+    double corner2 = 0.0;
+    for (int corner = 0; corner < 4; ++corner) {
+      const double x = circle_.center_px.x() +
+                       (corner & 1 ? bi + 1 : bi) * kBlock * h - cu;
+      const double y = circle_.center_px.y() +
+                       (corner & 2 ? bj + 1 : bj) * kBlock * h - cv;
+      corner2 = std::max(corner2, x * x + y * y);
+    }
+    block_radius_.push_back(std::sqrt(corner2) + h);
+    total_e_ += be;
+    sum_u += bu;
+    sum_v += bv;
+  };
+  for (int bj = -n_blocks; bj < n_blocks; ++bj) {
+    for (int bi = -n_blocks; bi < n_blocks; ++bi) integrate_block(bi, bj);
   }
+  n_cells_ = n_cells;
+  FillHaloCoefficients();
   // Ghost cut-off: a cell at distance d (ghost plane) from the evaluation
   // point adds at most its energy times exp(-d^2 / (2 s_g^2)) (scaled by
   // f_g / (2 pi s_g^2)), and at most 2 d / (2 s_g^2) times that to dS/dr.
@@ -321,6 +452,25 @@ LimbSpreadModel::LimbSpreadModel(const OverexposureCalibration& calibration,
     const Eigen::Vector2d toward =
         Eigen::Vector2d(sum_u / total_e_, sum_v / total_e_) - principal_px_;
     if (toward.norm() > 1e-9) stray_dir_ = toward.normalized();
+  }
+}
+
+void LimbSpreadModel::FillHaloCoefficients() {
+  const double beta = cal_.halo_exponent;
+  const std::size_t n = block_e_.size();
+  halo_coef_.reserve(5 * n);
+  for (std::size_t b = 0; b < n; ++b) {
+    halo_coef_.push_back(block_e_[b] * block_c_[b] * beta);
+  }
+  for (std::size_t b = 0; b < n; ++b) {
+    halo_coef_.push_back(block_e_[b] * block_c_[b] * (beta + 1.0));
+  }
+  for (std::size_t b = 0; b < n; ++b) halo_coef_.push_back(-beta * block_e_[b]);
+  for (std::size_t b = 0; b < n; ++b) {
+    halo_coef_.push_back(-(beta + 1.0) * halo_coef_[b]);
+  }
+  for (std::size_t b = 0; b < n; ++b) {
+    halo_coef_.push_back((beta + 2.0) * halo_coef_[n + b]);
   }
 }
 
@@ -387,13 +537,13 @@ void LimbSpreadModel::Evaluate(double r,
         dsum += e * df * 2.0 * (du * unit.x() + dv * unit.y()) * inv_r0_2_;
       }
     };
-    const std::size_t n_blocks = block_e_.size();
 #if defined(__SSE2__)
     if (fast) {
       HaloSumSse2(pu, pv, unit, &sum, &dsum);
     } else  // NOLINT(readability/braces)
 #endif
     {
+      const std::size_t n_blocks = block_e_.size();
       for (std::size_t b = 0; b < n_blocks; ++b) {
         const double bu = pu - block_u_[b], bv = pv - block_v_[b];
         if (bu * bu + bv * bv > far_distance2_px2_) {
@@ -428,6 +578,28 @@ void LimbSpreadModel::Evaluate(double r,
         const double du = gu - m * block_u_[b], dv = gv - m * block_v_[b];
         const double reach = ghost_cut_px_ + m * block_radius_[b];
         if (du * du + dv * dv > reach * reach) continue;  // see constructor
+        if (block_regular_[b]) {
+          // Cells on a grid: the Gaussian factors into one exp per column
+          // and one per row (the same terms to rounding).
+          const int i0 = block_begin_[b];
+          double cu[kBlock], cv[kBlock], eu[kBlock], ev[kBlock];
+          for (int k = 0; k < kBlock; ++k) {
+            cu[k] = gu - m * cell_u_[i0 + k];
+            cv[k] = gv - m * cell_v_[i0 + k * kBlock];
+            eu[k] = std::exp(-(cu[k] * cu[k]) * inv_2s2);
+            ev[k] = std::exp(-(cv[k] * cv[k]) * inv_2s2);
+          }
+          for (int row = 0; row < kBlock; ++row) {
+            for (int col = 0; col < kBlock; ++col) {
+              const double w =
+                  cell_e_[i0 + row * kBlock + col] * (eu[col] * ev[row]);
+              sum += w;
+              dsum += w * 2.0 * inv_2s2 *
+                      (cu[col] * unit.x() + cv[row] * unit.y());
+            }
+          }
+          continue;
+        }
         for (int i = block_begin_[b]; i < block_end_[b]; ++i) {
           const double cu = gu - m * cell_u_[i], cv = gv - m * cell_v_[i];
           const double w =
@@ -452,53 +624,94 @@ void LimbSpreadModel::Evaluate(double r,
 #if defined(__SSE2__)
 // The halo sum of Evaluate for beta = 1.5, two sources at a time in SSE2
 // lanes: the same terms (kernel q^-1.5 (1 + c (1.5 / q - 2.5 / q^2)) and
-// its r derivative), far blocks as one source, the cells of the near ones;
-// only the order of the additions differs (two lanes, far blocks first).
+// its r derivative), far blocks as one source, the cells of the near ones.
+// The terms are regrouped with the energy folded into per-source
+// coefficients (FillHaloCoefficients), which changes only their rounding:
+// with i = 1/q, b = beta,
+//   e q^-b a      = q^-b (e + i (e c b - e c (b+1) i)),
+//   e df/dq       = q^-b i (-b e + i (-(b+1) e c b + (b+2) e c (b+1) i)),
+// and the factor 2/r0^2 of dq/dr applied once to the sum. Cells of the
+// near blocks have c = halo_c_ (0 without smoothing: then just e q^-b and
+// -b e q^-b i). The additions run in another order (two lanes, far blocks
+// first).
 void LimbSpreadModel::HaloSumSse2(double pu,
                                   double pv,
                                   const Eigen::Vector2d& unit,
                                   double* sum,
                                   double* dsum) const {
   const __m128d one = _mm_set1_pd(1.0);
-  const __m128d beta = _mm_set1_pd(1.5), b1 = _mm_set1_pd(2.5);
-  const __m128d two_b1 = _mm_set1_pd(5.0);
   const __m128d inv_r02 = _mm_set1_pd(inv_r0_2_);
-  const __m128d two_inv_r02 = _mm_set1_pd(2.0 * inv_r0_2_);
   const __m128d vpu = _mm_set1_pd(pu), vpv = _mm_set1_pd(pv);
   const __m128d ux = _mm_set1_pd(unit.x()), uy = _mm_set1_pd(unit.y());
   __m128d acc = _mm_setzero_pd(), dacc = _mm_setzero_pd();
-  // Adds the terms of sources at offsets (du, dv), energies e, smoothing c,
-  // in the lanes selected by mask (all ones or zero).
-  auto add2 = [&](__m128d du, __m128d dv, __m128d e, __m128d c,
-                  __m128d mask) {
+  // q^-b and 1/q of sources at offsets (du, dv), and the offset along u.
+  auto kernel = [&](__m128d du, __m128d dv, __m128d* qb, __m128d* iq,
+                    __m128d* along) {
     const __m128d q = _mm_add_pd(
         one,
         _mm_mul_pd(_mm_add_pd(_mm_mul_pd(du, du), _mm_mul_pd(dv, dv)),
                    inv_r02));
-    const __m128d iq = _mm_div_pd(one, q);
-    const __m128d qb = _mm_div_pd(iq, _mm_sqrt_pd(q));
-    const __m128d iq2 = _mm_mul_pd(iq, iq);
-    const __m128d a = _mm_add_pd(
-        one,
-        _mm_mul_pd(c, _mm_sub_pd(_mm_mul_pd(beta, iq), _mm_mul_pd(b1, iq2))));
-    acc = _mm_add_pd(acc, _mm_and_pd(mask, _mm_mul_pd(_mm_mul_pd(e, qb), a)));
-    const __m128d da = _mm_mul_pd(
-        c,
-        _mm_add_pd(_mm_mul_pd(_mm_sub_pd(_mm_setzero_pd(), beta), iq2),
-                   _mm_mul_pd(two_b1, _mm_mul_pd(iq2, iq))));
-    const __m128d df =
-        _mm_add_pd(_mm_mul_pd(_mm_sub_pd(_mm_setzero_pd(), beta),
-                              _mm_mul_pd(_mm_mul_pd(qb, iq), a)),
-                   _mm_mul_pd(qb, da));
-    const __m128d along =
-        _mm_add_pd(_mm_mul_pd(du, ux), _mm_mul_pd(dv, uy));
-    dacc = _mm_add_pd(
-        dacc,
-        _mm_and_pd(mask,
-                   _mm_mul_pd(_mm_mul_pd(_mm_mul_pd(e, df), along),
-                              two_inv_r02)));
+    *iq = _mm_div_pd(one, q);
+    *qb = _mm_div_pd(*iq, _mm_sqrt_pd(q));
+    *along = _mm_add_pd(_mm_mul_pd(du, ux), _mm_mul_pd(dv, uy));
+  };
+  // Sources with coefficients (e, A = e c b, B = e c (b+1), P0 = -b e,
+  // P1 = -(b+1) A, P2 = (b+2) B) in the lanes selected by mask.
+  auto add_smoothed = [&](__m128d du, __m128d dv, __m128d e, __m128d ca,
+                          __m128d cb, __m128d p0, __m128d p1, __m128d p2,
+                          __m128d mask) {
+    __m128d qb, iq, along;
+    kernel(du, dv, &qb, &iq, &along);
+    const __m128d value = _mm_mul_pd(
+        qb, _mm_add_pd(e, _mm_mul_pd(iq, _mm_sub_pd(ca, _mm_mul_pd(cb, iq)))));
+    acc = _mm_add_pd(acc, _mm_and_pd(mask, value));
+    const __m128d slope = _mm_mul_pd(
+        _mm_mul_pd(qb, iq),
+        _mm_add_pd(p0, _mm_mul_pd(iq, _mm_add_pd(p1, _mm_mul_pd(p2, iq)))));
+    dacc = _mm_add_pd(dacc, _mm_and_pd(mask, _mm_mul_pd(slope, along)));
+  };
+  const double beta = 1.5;
+  const std::size_t nb = block_e_.size();
+  const double* const ca = halo_coef_.data();
+  const double* const cb = ca + nb;
+  const double* const p0 = cb + nb;
+  const double* const p1 = p0 + nb;
+  const double* const p2 = p1 + nb;
+  auto add_blocks = [&](int b, __m128d du, __m128d dv, __m128d mask) {
+    add_smoothed(du, dv, _mm_loadu_pd(&block_e_[b]), _mm_loadu_pd(ca + b),
+                 _mm_loadu_pd(cb + b), _mm_loadu_pd(p0 + b),
+                 _mm_loadu_pd(p1 + b), _mm_loadu_pd(p2 + b), mask);
+  };
+  auto add_block = [&](int b, double du, double dv, __m128d mask) {
+    add_smoothed(_mm_set1_pd(du), _mm_set1_pd(dv), _mm_set1_pd(block_e_[b]),
+                 _mm_set1_pd(ca[b]), _mm_set1_pd(cb[b]), _mm_set1_pd(p0[b]),
+                 _mm_set1_pd(p1[b]), _mm_set1_pd(p2[b]), mask);
+  };
+  const __m128d cell_ca = _mm_set1_pd(halo_c_ * beta);
+  const __m128d cell_cb = _mm_set1_pd(halo_c_ * (beta + 1.0));
+  const __m128d minus_beta = _mm_set1_pd(-beta);
+  const __m128d cell_p1 = _mm_set1_pd(-(beta + 1.0) * halo_c_ * beta);
+  const __m128d cell_p2 = _mm_set1_pd((beta + 2.0) * halo_c_ * (beta + 1.0));
+  const bool plain_cells = halo_c_ == 0.0;
+  auto add_cells = [&](__m128d du, __m128d dv, __m128d e, __m128d mask) {
+    if (plain_cells) {
+      __m128d qb, iq, along;
+      kernel(du, dv, &qb, &iq, &along);
+      const __m128d value = _mm_mul_pd(e, qb);
+      acc = _mm_add_pd(acc, _mm_and_pd(mask, value));
+      dacc = _mm_add_pd(
+          dacc,
+          _mm_and_pd(mask, _mm_mul_pd(_mm_mul_pd(_mm_mul_pd(minus_beta, value),
+                                                 iq),
+                                      along)));
+      return;
+    }
+    add_smoothed(du, dv, e, _mm_mul_pd(e, cell_ca), _mm_mul_pd(e, cell_cb),
+                 _mm_mul_pd(minus_beta, e), _mm_mul_pd(e, cell_p1),
+                 _mm_mul_pd(e, cell_p2), mask);
   };
   const __m128d all = _mm_castsi128_pd(_mm_set1_epi32(-1));
+  const __m128d lane0 = _mm_castsi128_pd(_mm_set_epi32(0, 0, -1, -1));
   const __m128d far2 = _mm_set1_pd(far_distance2_px2_);
   thread_local std::vector<int> near;
   near.clear();
@@ -510,43 +723,36 @@ void LimbSpreadModel::HaloSumSse2(double pu,
     const __m128d d2 = _mm_add_pd(_mm_mul_pd(du, du), _mm_mul_pd(dv, dv));
     const __m128d far = _mm_cmpgt_pd(d2, far2);
     const int bits = _mm_movemask_pd(far);
-    if (bits != 0) {
-      add2(du, dv, _mm_loadu_pd(&block_e_[b]), _mm_loadu_pd(&block_c_[b]),
-           far);
-    }
+    if (bits != 0) add_blocks(b, du, dv, far);
     if (!(bits & 1)) near.push_back(b);
     if (!(bits & 2)) near.push_back(b + 1);
   }
   for (; b < n_blocks; ++b) {
     const double du = pu - block_u_[b], dv = pv - block_v_[b];
     if (du * du + dv * dv > far_distance2_px2_) {
-      const __m128d lane0 = _mm_castsi128_pd(_mm_set_epi32(0, 0, -1, -1));
-      add2(_mm_set1_pd(du), _mm_set1_pd(dv), _mm_set1_pd(block_e_[b]),
-           _mm_set1_pd(block_c_[b]), lane0);
+      add_block(b, du, dv, lane0);
     } else {
       near.push_back(b);
     }
   }
-  const __m128d c_cell = _mm_set1_pd(halo_c_);
   for (int nb : near) {
     int i = block_begin_[nb];
     const int end = block_end_[nb];
     for (; i + 1 < end; i += 2) {
-      add2(_mm_sub_pd(vpu, _mm_loadu_pd(&cell_u_[i])),
-           _mm_sub_pd(vpv, _mm_loadu_pd(&cell_v_[i])),
-           _mm_loadu_pd(&cell_e_[i]), c_cell, all);
+      add_cells(_mm_sub_pd(vpu, _mm_loadu_pd(&cell_u_[i])),
+                _mm_sub_pd(vpv, _mm_loadu_pd(&cell_v_[i])),
+                _mm_loadu_pd(&cell_e_[i]), all);
     }
     if (i < end) {
-      const __m128d lane0 = _mm_castsi128_pd(_mm_set_epi32(0, 0, -1, -1));
-      add2(_mm_set1_pd(pu - cell_u_[i]), _mm_set1_pd(pv - cell_v_[i]),
-           _mm_set1_pd(cell_e_[i]), c_cell, lane0);
+      add_cells(_mm_set1_pd(pu - cell_u_[i]), _mm_set1_pd(pv - cell_v_[i]),
+                _mm_set1_pd(cell_e_[i]), lane0);
     }
   }
   double lanes[2], dlanes[2];
   _mm_storeu_pd(lanes, acc);
   _mm_storeu_pd(dlanes, dacc);
   *sum = lanes[0] + lanes[1];
-  *dsum = dlanes[0] + dlanes[1];
+  *dsum = (dlanes[0] + dlanes[1]) * (2.0 * inv_r0_2_);
 }
 #endif
 
@@ -573,6 +779,7 @@ std::optional<double> LimbSpreadModel::CrossingRadius(
   // g(r) = ln S - ln T (decreasing outwards) and g'(r).
   auto g = [&](double r, double* dg) {
     double s = 0.0, ds = 0.0;
+    ++evaluations_;
     Evaluate(r, unit, &s, &ds);
     s = std::max(s, 1e-300);
     *dg = ds / s;
@@ -780,7 +987,10 @@ OverexposureCorrection CorrectOverexposedLimb(
     }
   }
 
+  // Per angle: the previous crossing radius, or with predict_crossing_guess
+  // the previous shift r* - R (have_shift: one was found).
   std::vector<double> crossing_guess(n_angles, 0.0);
+  std::vector<bool> have_shift(n_angles, false);
   std::vector<double> point_shift(n_points, 0.0), point_noise(n_points, 0.0);
   std::vector<Eigen::Vector2d> moved(n_points);
   // One evaluation of the fixed-point map: hypothesis -> refit circle.
@@ -800,17 +1010,36 @@ OverexposureCorrection CorrectOverexposedLimb(
     }
     const LimbSpreadModel model(calibration, camera, scene, hypothesis);
     ShiftProfile profile;
+    // Start guesses: the shift r* - R found at this angle for the previous
+    // hypothesis (it changes little from one to the next), else that of
+    // the previous angle (a smooth function of the angle); the former
+    // guess, kept as an option, was the previous crossing radius itself.
+    bool have_neighbour = false;
+    double neighbour_shift = 0.0;
     for (int k = 0; k < n_angles; ++k) {
       const double d = arc_lo + (arc_hi - arc_lo) * k / (n_angles - 1);
       const double theta = theta_mid + d;
       double dlog = 0.0;
-      const std::optional<double> r =
-          model.CrossingRadius(theta, crossing_guess[k], &dlog);
+      double guess = crossing_guess[k];
+      if (calibration.predict_crossing_guess) {
+        guess = have_shift[k] ? hypothesis.radius_px + crossing_guess[k]
+                : have_neighbour ? hypothesis.radius_px + neighbour_shift
+                                 : 0.0;
+      }
+      const std::optional<double> r = model.CrossingRadius(theta, guess, &dlog);
       if (!r) {
         crossing_guess[k] = 0.0;
+        have_shift[k] = false;
         continue;
       }
-      crossing_guess[k] = *r;
+      if (calibration.predict_crossing_guess) {
+        crossing_guess[k] = *r - hypothesis.radius_px;
+        have_shift[k] = true;
+        have_neighbour = true;
+        neighbour_shift = crossing_guess[k];
+      } else {
+        crossing_guess[k] = *r;
+      }
       double noise = 0.0;
       if (calibration.model_noise_bias && dlog < 0.0) {
         // Radial noise of the crossing, then along the row.
@@ -844,6 +1073,7 @@ OverexposureCorrection CorrectOverexposedLimb(
       return false;
     }
     *refit = fit.circle;
+    out.signal_evaluations += model.evaluations();
     return true;
   };
 

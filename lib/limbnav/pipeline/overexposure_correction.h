@@ -73,8 +73,10 @@
 // point count as one source at their centroid, their spread entering the
 // kernel's second-order smoothing term (s^2 += the block's per-axis
 // variance). The ghost's Gaussian sum skips the blocks whose every cell is
-// so far from the evaluation point that all the skipped cells together
-// add under ghost_cut_relative (1e-9) of the threshold level to S. The direct term is a 1D convolution across the limb. Crossings
+// so far from the evaluation point that all the skipped cells together add
+// under ghost_cut_relative (1e-9) of the threshold level to S; on blocks of
+// interior cells it factors into one exp per row and one per column. The
+// direct term is a 1D convolution across the limb. Crossings
 // are found by safeguarded Newton steps on ln S (analytic dS/dr). Not modelled:
 // blooming (at 10 ms it spills about one pixel per column end, inside the
 // threshold contour; at long exposures it moves the top and bottom of the
@@ -88,6 +90,7 @@
 #define LIMBNAV_PIPELINE_OVEREXPOSURE_CORRECTION_H_
 
 #include <Eigen/Core>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -145,6 +148,15 @@ struct OverexposureCalibration {
   // point to add more than this fraction of the threshold level, all
   // skipped cells together (0: no cell skipped) [-].
   double ghost_cut_relative = 1e-9;
+  // true: start each crossing search at R plus the shift found at that
+  // angle for the previous hypothesis (or at the previous angle): the same
+  // roots to the search's 1e-3 px in about 27 % fewer signal evaluations,
+  // but the correction then stops at another iteration on some frames (its
+  // 0.01 px rule; 3 of the 865 realistic over-exposed frames change status),
+  // so it is off until that has its own tolerance study
+  // (docs/performance.md). false: at the previous crossing radius, R +
+  // 5 sigma for the first hypothesis.
+  bool predict_crossing_guess = false;
 
   // Throws limbnav::Error naming the first bad field.
   void Check() const;
@@ -172,10 +184,18 @@ double LunarLambertRadianceFactor(double mu0,
 class LimbSpreadModel {
  public:
   // circle: the limb hypothesis in distorted pixels (R > 0).
+  // reference_disk_integration: the former loops, kept to test the
+  // default ones against: the disk integrated cell by cell with the general
+  // edge-cell formula everywhere (the default takes interior cells two at a
+  // time in SSE2 lanes and skips the blocks beyond the circle: the same
+  // cells and energies, the blocks' sums in another order), and the ghost's
+  // Gaussian one exp per cell (the default factors it by rows and columns
+  // on blocks of interior cells: the same terms to rounding).
   LimbSpreadModel(const OverexposureCalibration& calibration,
                   const CameraModel& camera,
                   const OverexposureScene& scene,
-                  const PixelCircle& circle);
+                  const PixelCircle& circle,
+                  bool reference_disk_integration = false);
 
   // Expected signal S(p) above bias and dark [e-].
   double ExpectedElectrons(const Eigen::Vector2d& p_px) const;
@@ -195,10 +215,14 @@ class LimbSpreadModel {
                                        double* dlog_signal_dr) const;
   // Noise of a pixel at the threshold level [e- rms] (see the header).
   double ThresholdNoiseElectrons() const { return threshold_noise_e_; }
-  int num_cells() const { return static_cast<int>(cell_e_.size()); }
+  int num_cells() const { return n_cells_; }
+  // Signal evaluations made by the crossing searches so far (a counter
+  // updated by the const searches: a model is used by one thread).
+  long evaluations() const { return evaluations_; }
 
  private:
   double BrightnessAt(double x, double y) const;  // e-/px at unit-disk (x, y)
+  void FillHaloCoefficients();  // halo_coef_ from the blocks
   // Direct (PSF-blurred) image at radius r along the unit vector u.
   double Direct(double r, const Eigen::Vector2d& unit) const;
   // S at c + r u and dS/dr.
@@ -233,13 +257,20 @@ class LimbSpreadModel {
   // s^2 / r0^2 of the kernel alone.
   double halo_norm_ = 0.0, inv_r0_2_ = 0.0, halo_c_ = 0.0;
   // Cells of the lit disk, grouped by blocks of kBlock x kBlock cells:
-  // position [px] and energy [e-].
-  std::vector<double> cell_u_, cell_v_, cell_e_;
+  // position [px] and energy [e-] of the first n_cells_ entries.
+  std::unique_ptr<double[]> cell_u_, cell_v_, cell_e_;
+  int n_cells_ = 0;
   // Blocks: energy, centroid, per-axis second moment [px^2], cell range.
   std::vector<double> block_u_, block_v_, block_e_, block_s2_;
   std::vector<int> block_begin_, block_end_;
   std::vector<double> block_c_;       // far-field smoothing c of a block
+  // The blocks' halo coefficients of HaloSumSse2, five runs of one per
+  // block: e c b, e c (b+1), -b e, -(b+1) e c b, (b+2) e c (b+1), b = beta.
+  std::vector<double> halo_coef_;
   std::vector<double> block_radius_;  // farthest cell from the centroid [px]
+  // Blocks of kBlock x kBlock interior lit cells in row order (cells on a
+  // grid: the ghost's Gaussian factors by rows and columns).
+  std::vector<bool> block_regular_;
   // Ghost: blocks whose cells are all farther than this from the
   // evaluation point (ghost plane) are skipped [px] (constructor comment).
   double ghost_cut_px_ = 0.0;
@@ -248,6 +279,7 @@ class LimbSpreadModel {
   double stray_base_e_ = 0.0;
   Eigen::Vector2d stray_dir_ = Eigen::Vector2d::Zero();
   double half_diagonal_px_ = 1.0;
+  mutable long evaluations_ = 0;
 };
 
 // Expected position of the segment edge point (outer edge of the last
@@ -273,6 +305,8 @@ struct OverexposureCorrection {
   double min_shift_px = 0.0;
   double max_shift_px = 0.0;
   double mean_noise_bias_px = 0.0;
+  // Signal evaluations of the crossing searches, all iterations.
+  long signal_evaluations = 0;
 };
 
 // Moves segment edge points (distorted pixels) onto the limb the model
