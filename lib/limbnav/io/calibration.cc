@@ -20,22 +20,6 @@ bool InUnitInterval(double x) { return x >= 0.0 && x <= 1.0; }
 
 std::string Num(double v) { return FormatNumber(v); }
 
-Eigen::Quaterniond QuaternionFromYaml(const YamlNode& node,
-                                      const std::string& key) {
-  const std::vector<double> q = node.GetDoubleList(key);
-  LIMBNAV_REQUIRE(q.size() == 4,
-                  node.Where(key)
-                      << ": expected 4 numbers [w, x, y, z], got " << q.size());
-  const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
-  LIMBNAV_REQUIRE(
-      std::isfinite(quat.norm()) && std::abs(quat.norm() - 1.0) < 1e-6,
-      node.Where(key) << ": not a unit quaternion (norm " << quat.norm()
-                      << ")");
-  // A quaternion written with 17 digits reads back unit to rounding: kept
-  // as read, so that a file round-trips bit for bit.
-  return std::abs(quat.norm() - 1.0) < 1e-14 ? quat : quat.normalized();
-}
-
 }  // namespace
 
 double AttitudeKnowledgeModel::TotalArcsec() const {
@@ -126,13 +110,15 @@ void SensorCalibration::Check() const {
       std::isfinite(limb.radius_bias_px) &&
           std::abs(limb.radius_bias_px) < LimbCalibration::kMaxCorrectionPx,
       "limb.radius_bias_px: must be finite and within "
-          << LimbCalibration::kMaxCorrectionPx << " px, got " << limb.radius_bias_px);
+          << LimbCalibration::kMaxCorrectionPx << " px, got "
+          << limb.radius_bias_px);
   require_non_negative(limb.radius_bias_sigma_px, "limb.radius_bias_sigma_px");
   LIMBNAV_REQUIRE(
       std::isfinite(limb.sun_offset_px) &&
           std::abs(limb.sun_offset_px) < LimbCalibration::kMaxCorrectionPx,
       "limb.sun_offset_px: must be finite and within "
-          << LimbCalibration::kMaxCorrectionPx << " px, got " << limb.sun_offset_px);
+          << LimbCalibration::kMaxCorrectionPx << " px, got "
+          << limb.sun_offset_px);
   require_non_negative(limb.sun_offset_sigma_px, "limb.sun_offset_sigma_px");
   const CalibrationUncertainty& u = uncertainty;
   require_non_negative(u.focal_length_px, "uncertainty.focal_length_px");
@@ -176,7 +162,7 @@ SensorCalibration ParseCalibration(const std::string& yaml_text,
   c.camera = CameraFromYaml(root.Child("camera"));
   {
     const YamlNode n = root.Child("mounting");
-    c.cam_from_body = QuaternionFromYaml(n, "cam_from_body_wxyz");
+    c.cam_from_body = n.GetUnitQuaternion("cam_from_body_wxyz");
     n.RequireAllKeysUsed();
   }
   {

@@ -163,6 +163,18 @@ std::vector<double> YamlNode::GetDoubleList(const std::string& key) const {
   return values;
 }
 
+Eigen::Quaterniond YamlNode::GetUnitQuaternion(const std::string& key) const {
+  const std::vector<double> q = GetDoubleList(key);
+  LIMBNAV_REQUIRE(q.size() == 4,
+                  Where(key)
+                      << ": expected 4 numbers [w, x, y, z], got " << q.size());
+  const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
+  LIMBNAV_REQUIRE(
+      std::abs(quat.norm() - 1.0) < 1e-6,
+      Where(key) << ": not a unit quaternion (norm " << quat.norm() << ")");
+  return std::abs(quat.norm() - 1.0) < 1e-14 ? quat : quat.normalized();
+}
+
 double YamlNode::GetDouble(const std::string& key, double fallback) const {
   return Has(key) ? GetDouble(key) : (used_->insert(key), fallback);
 }

@@ -7,6 +7,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <memory>
 #include <set>
@@ -34,6 +35,11 @@ class YamlNode {
   bool GetBool(const std::string& key) const;
   std::string GetString(const std::string& key) const;
   std::vector<double> GetDoubleList(const std::string& key) const;
+  // A unit quaternion written [w, x, y, z] (norm within 1e-6 of 1). One
+  // within 1e-14 is kept as read, so that a file written with 17 digits
+  // reads back bit for bit (normalising again moved the last digit: the
+  // scenario fuzz target found it); others are normalised.
+  Eigen::Quaterniond GetUnitQuaternion(const std::string& key) const;
 
   // Optional scalars: the default when absent, an Error when present but of
   // the wrong type.

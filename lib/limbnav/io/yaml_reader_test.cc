@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <random>
+
 #include "limbnav/util/error.h"
 
 namespace limbnav {
@@ -90,6 +93,50 @@ TEST(YamlNode, NulBytesAndControlCharactersAreRefused) {
             std::string::npos);
   EXPECT_EQ(YamlNode::Parse("path: \"a/b.dat\"\n", "s.yaml").GetString("path"),
             "a/b.dat");
+}
+
+// A unit quaternion written with 17 digits reads back bit for bit, and its
+// text is the same after a second write and read (normalising on every read
+// moved the last digit; fuzz_scenario found it). A norm off by 1e-8 is
+// normalised; one off by 1e-2 is refused.
+TEST(YamlNode, UnitQuaternionsRoundTripBitForBit) {
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> normal;
+  auto text_of = [](const Eigen::Quaterniond& q) {
+    char buf[160];
+    std::snprintf(buf,
+                  sizeof buf,
+                  "q: [%.17g, %.17g, %.17g, %.17g]\n",
+                  q.w(),
+                  q.x(),
+                  q.y(),
+                  q.z());
+    return std::string(buf);
+  };
+  for (int i = 0; i < 2000; ++i) {
+    const double w = normal(rng), x = normal(rng), y = normal(rng),
+                 z = normal(rng);
+    const Eigen::Quaterniond q = Eigen::Quaterniond(w, x, y, z).normalized();
+    const std::string first = text_of(q);
+    const Eigen::Quaterniond read =
+        YamlNode::Parse(first, "s.yaml").GetUnitQuaternion("q");
+    ASSERT_EQ(read.coeffs(), q.coeffs()) << first;
+    ASSERT_EQ(text_of(read), first);
+  }
+  const Eigen::Quaterniond off =
+      YamlNode::Parse("q: [1.00000001, 0, 0, 0]\n", "s.yaml")
+          .GetUnitQuaternion("q");
+  EXPECT_NEAR(off.norm(), 1.0, 1e-15);
+  EXPECT_NE(ErrorOf([] {
+              YamlNode::Parse("q: [1.01, 0, 0, 0]\n", "s.yaml")
+                  .GetUnitQuaternion("q");
+            }).find("q: not a unit quaternion (norm 1.01)"),
+            std::string::npos);
+  EXPECT_NE(
+      ErrorOf([] {
+        YamlNode::Parse("q: [1, 0, 0]\n", "s.yaml").GetUnitQuaternion("q");
+      }).find("expected 4 numbers [w, x, y, z], got 3"),
+      std::string::npos);
 }
 
 TEST(YamlNode, UnknownKeyIsReported) {

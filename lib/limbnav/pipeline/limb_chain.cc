@@ -134,12 +134,14 @@ void LimbChainOptions::Check() const {
       std::isfinite(limb_radius_bias_px) &&
           std::abs(limb_radius_bias_px) < LimbCalibration::kMaxCorrectionPx,
       "limb chain: limb_radius_bias_px must be finite and within "
-          << LimbCalibration::kMaxCorrectionPx << " px, got " << limb_radius_bias_px);
+          << LimbCalibration::kMaxCorrectionPx << " px, got "
+          << limb_radius_bias_px);
   LIMBNAV_REQUIRE(
       std::isfinite(limb_sun_offset_px) &&
           std::abs(limb_sun_offset_px) < LimbCalibration::kMaxCorrectionPx,
       "limb chain: limb_sun_offset_px must be finite and within "
-          << LimbCalibration::kMaxCorrectionPx << " px, got " << limb_sun_offset_px);
+          << LimbCalibration::kMaxCorrectionPx << " px, got "
+          << limb_sun_offset_px);
   LIMBNAV_REQUIRE(std::isfinite(quality.core_run_fraction) &&
                       quality.core_run_fraction > 0.0 &&
                       quality.core_run_fraction < 1.0,
@@ -802,8 +804,7 @@ LimbFrameResult ProcessLimbFrame(const LimbFrameInput& input,
   if (!geometry.sun_in_cam.allFinite()) geometry.sun_in_cam = input.sun_in_cam;
   EstimateFromLimbPoints(points, camera, options, &r, geometry);
   if (r.ok() && options.quality.enabled()) {
-    const std::string why =
-        LimbQualityProblem(r, core, options.quality);
+    const std::string why = LimbQualityProblem(r, core, options.quality);
     if (!why.empty()) {
       r.has_position = false;
       return finish("inconsistent_limb", why);

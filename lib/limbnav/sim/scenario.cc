@@ -188,17 +188,9 @@ KnowledgeSpec ParseKnowledge(const YamlNode& node) {
 }
 
 Eigen::Quaterniond ParseMounting(const YamlNode& node) {
-  const std::vector<double> q = node.GetDoubleList("cam_from_body_wxyz");
-  LIMBNAV_REQUIRE(q.size() == 4,
-                  node.Where("cam_from_body_wxyz")
-                      << ": expected 4 numbers [w, x, y, z]");
-  const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
-  LIMBNAV_REQUIRE(std::abs(quat.norm() - 1.0) < 1e-6,
-                  node.Where("cam_from_body_wxyz")
-                      << ": not a unit quaternion (norm " << quat.norm()
-                      << ")");
+  const Eigen::Quaterniond quat = node.GetUnitQuaternion("cam_from_body_wxyz");
   node.RequireAllKeysUsed();
-  return quat.normalized();
+  return quat;
 }
 
 }  // namespace
