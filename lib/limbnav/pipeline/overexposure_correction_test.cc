@@ -456,9 +456,12 @@ TEST(CorrectOverexposedLimb, PredictedSearchStartsGiveTheSameCircle) {
     predicted.predict_crossing_guess = true;
     const double alpha_deg = uniform(-180.0, 180.0);
     const OverexposureScene scene = Scene(uniform(20.0, 90.0), alpha_deg);
-    const PixelCircle truth{
-        Eigen::Vector2d(uniform(300.0, 700.0), uniform(300.0, 700.0)),
-        uniform(80.0, 200.0)};
+    // One draw per statement (the order of a call's arguments is the
+    // compiler's: clang drew another scene than GCC); GCC's order.
+    const double v_px = uniform(300.0, 700.0);
+    const double u_px = uniform(300.0, 700.0);
+    const double radius_px = uniform(80.0, 200.0);
+    const PixelCircle truth{Eigen::Vector2d(u_px, v_px), radius_px};
     const LimbSpreadModel model(predicted, Camera(), scene, truth);
     std::vector<Eigen::Vector2d> points;
     for (int k = 0; k <= 40; ++k) {
