@@ -9,6 +9,8 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <map>
+#include <memory>
 #include <sstream>
 
 #include "apps/batch_setup.h"
@@ -19,8 +21,13 @@
 #include "limbnav/batch/batch_io.h"
 #include "limbnav/eval/batch_evaluation.h"
 #include "limbnav/io/calibration.h"
+#include "limbnav/io/csv.h"
+#include "limbnav/io/frames_csv.h"
 #include "limbnav/io/star_frames_csv.h"
+#include "limbnav/moon/moon_orientation.h"
+#include "limbnav/pipeline/limb_chain.h"
 #include "limbnav/pipeline/process.h"
+#include "limbnav/pipeline/terrain_points.h"
 #include "limbnav/util/data_paths.h"
 #include "limbnav/util/error.h"
 #include "limbnav/util/staging.h"
@@ -73,6 +80,20 @@ DEFINE_bool(terrain_offsets,
             "limbnav batch: add each frame's mean terrain silhouette excess "
             "(measurements.csv topography_excess_px, the chain's shape-model "
             "prediction) as a known outward offset of its points.");
+DEFINE_bool(sun_offset,
+            false,
+            "limbnav batch: move each limb point by the calibration file's "
+            "limb.sun_offset_px against the Sun's image direction (frames.csv "
+            "sun_in_cam), as the chain does before its estimate; with "
+            "--terrain_points, first (docs/batch.md, \"The terrain along the "
+            "limb\").");
+DEFINE_bool(terrain_points,
+            false,
+            "limbnav batch: move each limb point onto the reference sphere's "
+            "limb with the chain's topography correction (the calibration "
+            "file's shape model, at the chain's estimate of the frame in "
+            "measurements.csv; docs/batch.md, \"The terrain along the "
+            "limb\").");
 
 DEFINE_double(radius_bias_segment_h,
               0.0,
@@ -155,6 +176,103 @@ void RequireReplaceableOutputDir(const std::filesystem::path& out,
   }
 }
 
+namespace {
+
+// --sun_offset: the chain's rule (pipeline/limb_chain.cc): p' = p - D
+// unit(sun_in_cam.x, sun_in_cam.y), D the calibration file's
+// limb.sun_offset_px; a Sun along the boresight has no image direction.
+void ApplyLimbSunOffset(BatchSetup* setup) {
+  const double offset_px = setup->calibration.limb.sun_offset_px;
+  LIMBNAV_REQUIRE(offset_px != 0.0,
+                  "--sun_offset: " << setup->calibration_path.string()
+                                   << " has limb.sun_offset_px 0: nothing to "
+                                      "apply (a limb calibration measures it, "
+                                      "docs/results.md)");
+  std::map<int, Eigen::Vector3d> sun_in_cam;
+  for (const FrameKnowledge& k : ReadFrameKnowledge(setup->frames_csv)) {
+    sun_in_cam[k.frame] = k.sun_in_cam;
+  }
+  for (BatchFrame& f : setup->frames) {
+    if (f.points_uv_px.empty()) continue;
+    const Eigen::Vector2d sun_dir = sun_in_cam.at(f.frame).head<2>();
+    LIMBNAV_REQUIRE(sun_dir.allFinite(),
+                    setup->frames_csv.string()
+                        << ": frame " << f.frame
+                        << ": --sun_offset needs a finite sun_in_cam");
+    if (!(sun_dir.norm() > 1e-9)) continue;
+    const Eigen::Vector2d shift_px = -offset_px * sun_dir.normalized();
+    for (Eigen::Vector2d& p : f.points_uv_px) p += shift_px;
+    ++setup->sun_offset_frames;
+  }
+}
+
+// --terrain_points: each frame's points moved onto the sphere's limb
+// (pipeline/terrain_points.h) at the chain's estimate of that frame, with
+// the calibration file's camera, mounting and shape model and the frame's
+// attitude knowledge. Frames the chain did not estimate keep their points.
+void MoveBatchPointsOntoSphereLimb(const std::filesystem::path& measurements,
+                                   BatchSetup* setup) {
+  LIMBNAV_REQUIRE(!FLAGS_terrain_offsets,
+                  "--terrain_points and --terrain_offsets: give one (both "
+                  "model the terrain along the limb)");
+  LIMBNAV_REQUIRE(std::filesystem::exists(measurements),
+                  "--terrain_points: " << measurements.string()
+                                       << " does not exist (the chain's "
+                                          "estimate of each frame is needed)");
+  const SensorCalibration& calibration = setup->calibration;
+  LIMBNAV_REQUIRE(calibration.moon.shape == "lola_dem",
+                  "--terrain_points: the calibration file's Moon shape is '"
+                      << calibration.moon.shape
+                      << "'; the terrain needs a shape model (lola_dem)");
+  const std::shared_ptr<const LunarDem> dem =
+      NavigationShapeModel(calibration.ShapeDir());
+  const CsvTable table = CsvTable::Load(measurements);
+  for (const char* column :
+       {"frame", "moon_in_cam_x_km", "moon_in_cam_y_km", "moon_in_cam_z_km"}) {
+    LIMBNAV_REQUIRE(table.HasColumn(column),
+                    measurements.string()
+                        << ": no " << column << " column for --terrain_points");
+  }
+  std::map<int, Eigen::Vector3d> estimate;
+  for (int row = 0; row < table.num_rows(); ++row) {
+    const Eigen::Vector3d m(table.GetDoubleOrNan(row, "moon_in_cam_x_km"),
+                            table.GetDoubleOrNan(row, "moon_in_cam_y_km"),
+                            table.GetDoubleOrNan(row, "moon_in_cam_z_km"));
+    if (m.allFinite())
+      estimate[static_cast<int>(table.GetInt(row, "frame"))] = m;
+  }
+  const Eigen::Matrix3d cam_from_body =
+      calibration.cam_from_body.toRotationMatrix();
+  double sum = 0.0;
+  int points = 0;
+  for (BatchFrame& f : setup->frames) {
+    if (f.points_uv_px.empty()) continue;
+    const auto it = estimate.find(f.frame);
+    if (it == estimate.end()) continue;
+    LimbTerrainFrame terrain;
+    terrain.dem = dem.get();
+    terrain.moon_fixed_from_cam =
+        MoonBodyFromJ2000(f.tdb_s) *
+        (cam_from_body * f.body_from_j2000.toRotationMatrix()).transpose();
+    const TerrainPointsResult moved =
+        MovePointsOntoSphereLimb(calibration.camera,
+                                 f.points_uv_px,
+                                 it->second,
+                                 calibration.moon.radius_km,
+                                 terrain);
+    if (!moved.applied) continue;
+    f.points_uv_px = moved.points_px;
+    ++setup->terrain_frames_moved;
+    sum += moved.mean_shift_px * static_cast<double>(moved.points_px.size());
+    points += static_cast<int>(moved.points_px.size());
+    setup->terrain_max_shift_px =
+        std::max(setup->terrain_max_shift_px, moved.max_shift_px);
+  }
+  if (points > 0) setup->terrain_mean_shift_px = sum / points;
+}
+
+}  // namespace
+
 BatchSetup BatchSetupFromFlags(const char* command) {
   RequireNoPositionalArgs(command);
   RequireDatasetImagesConfig(FLAGS_dataset, FLAGS_images, FLAGS_config);
@@ -218,6 +336,10 @@ BatchSetup BatchSetupFromFlags(const char* command) {
       f.sigma_inflation = 1.0;
     }
   }
+  if (FLAGS_sun_offset) ApplyLimbSunOffset(&setup);
+  if (FLAGS_terrain_points) {
+    MoveBatchPointsOntoSphereLimb(measurements, &setup);
+  }
   if (FLAGS_stars) {
     LIMBNAV_REQUIRE(FLAGS_star_gate_px > 0.0 &&
                         FLAGS_star_ambiguity_px >= FLAGS_star_gate_px,
@@ -270,6 +392,24 @@ BatchSetup BatchSetupFromFlags(const char* command) {
         input.frames_inflated,
         input.frames_offset,
         setup.calibration_path.string().c_str());
+    if (FLAGS_sun_offset) {
+      std::printf(
+          "%s: Sun offset: points of %d frames moved %.4f px against "
+          "the Sun's image direction\n",
+          command,
+          setup.sun_offset_frames,
+          setup.calibration.limb.sun_offset_px);
+    }
+    if (FLAGS_terrain_points) {
+      std::printf(
+          "%s: terrain: points of %d of %d frames moved onto the sphere's "
+          "limb (mean shift %.3f px, largest %.3f px)\n",
+          command,
+          setup.terrain_frames_moved,
+          input.frames_with_points,
+          setup.terrain_mean_shift_px,
+          setup.terrain_max_shift_px);
+    }
   }
   return setup;
 }

@@ -26,6 +26,13 @@ struct BatchSetup {
   // --stars: the dataset's star frames, identified (empty without).
   std::vector<BatchStarFrame> star_frames;
   StarInputSummary star_input;
+  // --sun_offset: frames whose points were moved.
+  int sun_offset_frames = 0;
+  // --terrain_points: frames whose points were moved onto the sphere's
+  // limb, and the points' mean and largest shift [px].
+  int terrain_frames_moved = 0;
+  double terrain_mean_shift_px = 0.0;
+  double terrain_max_shift_px = 0.0;
 };
 
 // Validates the flags (limbnav::Error naming the flag) and loads the inputs.

@@ -26,7 +26,9 @@
 # dataset processed and its campaign run with it (tuning on replica 101,
 # evaluation on replica 0); batchcal: `limbnav batch` calibrates the
 # default dataset from its own nominal limb points (no truth), and both
-# image sets are processed and their campaigns run with that file.
+# image sets are processed and their campaigns run with that file;
+# batchcal_terrain: the same batch from calibrated's limb calibration of
+# the tuning replica 101 with --sun_offset --terrain_points, nominal set.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 LIMBNAV=${LIMBNAV:-build/apps/limbnav}
@@ -169,7 +171,27 @@ for step in "${STEPS[@]}"; do
         campaign "$name" "$set" 500
       done
       ;;
-    *) echo "knowledge_results: unknown step '$step' (main, budget, budget_world, budget_knowledge, calibrated, batchcal)" >&2; exit 2 ;;
+    batchcal_terrain)  # batchcal with the batch's limb model (docs/batch.md, "The terrain along the limb")
+      name=realistic-batchcal-terrain
+      limbcal=$ROOT/realistic-limbcal-nominal/calibration.yaml
+      if [[ ! -f "$ROOT/$name/calibration.yaml" ]]; then
+        if [[ ! -f "$limbcal" ]]; then
+          echo "knowledge_results: batchcal_terrain needs $limbcal (step calibrated)" >&2
+          exit 2
+        fi
+        process realistic nominal default
+        "$LIMBNAV" batch --quiet --dataset "$ROOT/realistic" --images nominal \
+          --config default --calibration "$limbcal" --sun_offset --terrain_points \
+          --out "$ROOT/batchcal-terrain-out" > "$LOGS/batch-realistic-nominal-terrain.txt"
+        mkdir -p "$ROOT/$name"
+        cp "$ROOT/realistic/frames.csv" "$ROOT/realistic/scenario.yaml" "$ROOT/$name/"
+        borrow_images "$name"
+        cp "$ROOT/batchcal-terrain-out/calibration.yaml" "$ROOT/$name/calibration.yaml"
+      fi
+      process "$name" nominal default
+      campaign "$name" nominal 500
+      ;;
+    *) echo "knowledge_results: unknown step '$step' (main, budget, budget_world, budget_knowledge, calibrated, batchcal, batchcal_terrain)" >&2; exit 2 ;;
   esac
 done
 echo "knowledge_results: done; logs in $LOGS"

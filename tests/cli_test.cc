@@ -390,6 +390,10 @@ TEST(Cli, RecordedExampleRunsThroughProcessAndFilter) {
 namespace limbnav {
 namespace {
 
+int CountNewlines(const std::string& s) {
+  return static_cast<int>(std::count(s.begin(), s.end(), '\n'));
+}
+
 // limbnav batch refuses bad input with one line naming what is wrong, exit
 // 2, and writes nothing.
 TEST(Cli, BatchRefusesBadInputWithOneLine) {
@@ -427,9 +431,28 @@ TEST(Cli, BatchRefusesBadInputWithOneLine) {
   EXPECT_EQ(bad_group.exit_code, 2) << bad_group.out;
   EXPECT_NE(bad_group.out.find("bogus"), std::string::npos) << bad_group.out;
 
-  // Limb points of a frame frames.csv does not have.
+  // The limb-model options need what they apply: a Sun offset in the
+  // calibration file, the chain's estimates in measurements.csv.
   const auto points = dir / "results" / "nominal-default" / "limb_points";
   std::filesystem::create_directories(points);
+  WriteFileAtomic(points / "0000.csv", "u_px,v_px,sigma_px\n1,2,0.1\n");
+  const CommandResult no_sun_offset =
+      RunLimbnav("batch --quiet --sun_offset --dataset " + dir.string());
+  EXPECT_EQ(no_sun_offset.exit_code, 2) << no_sun_offset.out;
+  EXPECT_NE(no_sun_offset.out.find("limb.sun_offset_px 0"), std::string::npos)
+      << no_sun_offset.out;
+  EXPECT_EQ(CountNewlines(no_sun_offset.out), 1) << no_sun_offset.out;
+  const CommandResult no_estimates =
+      RunLimbnav("batch --quiet --terrain_points --dataset " + dir.string());
+  EXPECT_EQ(no_estimates.exit_code, 2) << no_estimates.out;
+  EXPECT_NE(no_estimates.out.find("--terrain_points: "), std::string::npos)
+      << no_estimates.out;
+  EXPECT_NE(no_estimates.out.find("measurements.csv does not exist"),
+            std::string::npos)
+      << no_estimates.out;
+  std::filesystem::remove(points / "0000.csv");
+
+  // Limb points of a frame frames.csv does not have.
   WriteFileAtomic(points / "9999.csv", "u_px,v_px,sigma_px\n1,2,0.1\n");
   const CommandResult unknown =
       RunLimbnav("batch --quiet --dataset " + dir.string());

@@ -4,7 +4,7 @@
 # frames.csv only, and links neither sim nor render (lib/limbnav/
 # CMakeLists.txt checks it).
 limbnav_add_library(NAME pipeline
-  SRCS overexposure_correction.cc limb_topography.cc limb_profile.cc limb_chain.cc measurements_io.cc process.cc
+  SRCS overexposure_correction.cc limb_topography.cc terrain_points.cc limb_profile.cc limb_chain.cc measurements_io.cc process.cc
        overlay.cc
   DEPS ip opnav str io camera moon astro util OpenCV::core OpenCV::imgproc
        OpenCV::imgcodecs Eigen3::Eigen)

@@ -3,12 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <random>
 
 #include "limbnav/opnav/christian_robinson.h"
 #include "limbnav/pipeline/limb_chain.h"
+#include "limbnav/pipeline/terrain_points.h"
 #include "limbnav/util/error.h"
 
 namespace limbnav {
@@ -355,6 +357,59 @@ TEST(LimbTopography, CorrectedRaysGiveBackThePosition) {
   EXPECT_GT(raw_error, 5.0);
   EXPECT_LT(error, 0.15 * raw_error);
   EXPECT_LT(error, 1.5);
+}
+
+// Points in distorted pixels on the terrain silhouette (found by ray
+// marching, independent of the search) of a camera with the default lens's
+// distortion: moved onto the sphere's limb, each lies where the sphere's
+// tangent ray in its plane through the Moon's centre projects, to the
+// search's resolution (0.15 km, about 0.01 px at 52,000 km).
+TEST(TerrainPoints, PointsMoveOntoTheSphereLimbInDistortedPixels) {
+  const std::shared_ptr<const LunarDem> dem = NavigationShapeModel();
+  LimbTerrainFrame terrain;
+  terrain.dem = dem.get();
+  terrain.moon_fixed_from_cam = SomeRotation(1.9, 0.6, 2.4);
+  CameraModel camera;
+  camera.fx_px = 2903.7;
+  camera.fy_px = 2903.7;
+  camera.k1 = -0.12;
+  camera.k2 = 0.05;
+  camera.k3 = -0.02;
+  // The Moon off the boresight, where the distortion is a few pixels.
+  const Eigen::Vector3d m(-6200.0, 4100.0, 52000.0);
+  const double rho = m.norm();
+  const Eigen::Vector3d e = m / rho;
+  const Eigen::Vector3d x = e.unitOrthogonal();
+  const Eigen::Vector3d y = e.cross(x);
+  const double beta0 = std::asin(kRadiusKm / rho);
+  std::vector<Eigen::Vector2d> points, expected;
+  for (int k = 0; k < 40; ++k) {
+    const double th = -60.0 * kPi / 180.0 + (120.0 * kPi / 180.0) * k / 39;
+    const Eigen::Vector3d t = std::cos(th) * x + std::sin(th) * y;
+    const double beta = SilhouetteByRayMarching(terrain, m, t);
+    points.push_back(*camera.Project(std::cos(beta) * e + std::sin(beta) * t));
+    expected.push_back(
+        *camera.Project(std::cos(beta0) * e + std::sin(beta0) * t));
+  }
+  const TerrainPointsResult moved =
+      MovePointsOntoSphereLimb(camera, points, m, kRadiusKm, terrain);
+  ASSERT_TRUE(moved.applied);
+  ASSERT_EQ(moved.points_px.size(), points.size());
+  double worst_px = 0.0, largest_terrain_px = 0.0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    worst_px = std::max(worst_px, (moved.points_px[i] - expected[i]).norm());
+    largest_terrain_px =
+        std::max(largest_terrain_px, (points[i] - expected[i]).norm());
+  }
+  EXPECT_LT(worst_px, 0.02);
+  // The terrain moved the silhouette by far more than that.
+  EXPECT_GT(largest_terrain_px, 0.2);
+  EXPECT_NEAR(moved.max_shift_px, largest_terrain_px, 0.02);
+  // An unusable first estimate leaves the points as they are.
+  const TerrainPointsResult unmoved = MovePointsOntoSphereLimb(
+      camera, points, Eigen::Vector3d(0.0, 0.0, 1000.0), kRadiusKm, terrain);
+  EXPECT_FALSE(unmoved.applied);
+  EXPECT_EQ(unmoved.points_px, points);
 }
 
 TEST(LimbTopography, UnusableFirstEstimateLeavesTheRays) {
