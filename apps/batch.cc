@@ -450,11 +450,12 @@ int BatchMain() {
                     /*write_calibration=*/good);
   staging.Commit();
   std::printf(
-      "batch: %s after %d iterations, weighted rms %.3f, %d of %d points "
-      "down-weighted, %.1f s -> %s\n",
+      "batch: %s after %d iterations, weighted rms %.3f (%.3f over the "
+      "points' own sigmas), %d of %d points down-weighted, %.1f s -> %s\n",
       result.converged ? "converged" : "NOT converged",
       result.iterations,
       result.weighted_rms,
+      result.weighted_rms_points,
       result.n_downweighted,
       result.n_points,
       result.wall_s,

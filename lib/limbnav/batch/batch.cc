@@ -967,7 +967,7 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
   // Residuals at the solution.
   std::vector<double> frame_sum_sq(n, 0.0);
   std::vector<int> frame_count(n, 0);
-  double sum_sq_norm = 0.0, sum_sq_px = 0.0;
+  double sum_sq_norm = 0.0, sum_sq_px = 0.0, sum_sq_points = 0.0;
   int counted = 0;
   for (size_t i = 0; i < limb_blocks.size(); ++i) {
     const int k = limb_frame[i];
@@ -985,6 +985,8 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
     const double e = e_px / limb_functors[i]->observation().sigma_px;
     sum_sq_norm += e * e;
     sum_sq_px += e_px * e_px;
+    const double e_points = e * frames[k].sigma_inflation;
+    sum_sq_points += e_points * e_points;
     ++counted;
     frame_sum_sq[k] += e_px * e_px;
     ++frame_count[k];
@@ -997,6 +999,7 @@ BatchResult SolveBatch(const std::vector<BatchFrame>& frames_in,
   }
   if (counted > 0) {
     result.weighted_rms = std::sqrt(sum_sq_norm / counted);
+    result.weighted_rms_points = std::sqrt(sum_sq_points / counted);
     result.residual_rms_px = std::sqrt(sum_sq_px / counted);
   }
   {

@@ -198,6 +198,10 @@ struct BatchResult {
   double star_weighted_rms = NAN;     // rms per axis, normalised
   double star_residual_rms_px = NAN;  // rms per axis [px]
   double weighted_rms = NAN;     // rms of the normalised limb residuals
+  // The same over the points' own sigmas, without the correlated-point
+  // inflation (BatchFrame::sigma_inflation): ~1 when sigma_px is the
+  // points' noise, while weighted_rms is ~sqrt(n_independent / n_points).
+  double weighted_rms_points = NAN;
   double residual_rms_px = NAN;  // rms limb distance [px]
   std::vector<BatchParameterEstimate> calibration;  // fx..p2, radius_bias_px
   // Mounting: the rotation from the initial to the estimated mounting

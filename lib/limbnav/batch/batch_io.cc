@@ -162,6 +162,7 @@ std::string BatchJson(const BatchResult& r,
   o << "  \"initial_cost\": " << Num(r.initial_cost) << ",\n";
   o << "  \"final_cost\": " << Num(r.final_cost) << ",\n";
   o << "  \"weighted_rms\": " << Num(r.weighted_rms) << ",\n";
+  o << "  \"weighted_rms_points\": " << Num(r.weighted_rms_points) << ",\n";
   o << "  \"residual_rms_px\": " << Num(r.residual_rms_px) << ",\n";
   o << "  \"frames\": " << r.n_frames << ",\n";
   o << "  \"frames_with_points\": " << r.n_frames_with_points << ",\n";

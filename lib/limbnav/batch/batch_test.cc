@@ -169,6 +169,17 @@ TEST(Batch, NoisyArcIsConsistentWithItsCovariance) {
   EXPECT_GT(r.calibration[kIntrinsicFx].sigma, 0.0);
   EXPECT_LT(std::abs(r.calibration[kIntrinsicFx].estimate - arc.camera.fx_px),
             4.0 * r.calibration[kIntrinsicFx].sigma);
+  EXPECT_DOUBLE_EQ(r.weighted_rms_points, r.weighted_rms);
+
+  // Every sigma inflated three times (as for correlated window points):
+  // the normalised residuals shrink to a third, those over the points' own
+  // sigmas stay at the 0.2 px of the simulated noise.
+  std::vector<BatchFrame> inflated = arc.frames;
+  for (BatchFrame& f : inflated) f.sigma_inflation = 3.0;
+  const BatchResult ri = SolveBatch(inflated, preflight, options);
+  ASSERT_TRUE(ri.converged) << ri.message;
+  EXPECT_NEAR(ri.weighted_rms, 1.0 / 3.0, 0.02);
+  EXPECT_NEAR(ri.weighted_rms_points, 1.0, 0.05);
 }
 
 // Honesty where the model is right: over independent noise and pointing
