@@ -336,9 +336,13 @@ BatchSetup BatchSetupFromFlags(const char* command) {
       f.sigma_inflation = 1.0;
     }
   }
-  if (FLAGS_sun_offset) ApplyLimbSunOffset(&setup);
+  if (FLAGS_sun_offset) {
+    ApplyLimbSunOffset(&setup);
+    options.points_sun_offset_px = setup.calibration.limb.sun_offset_px;
+  }
   if (FLAGS_terrain_points) {
     MoveBatchPointsOntoSphereLimb(measurements, &setup);
+    options.points_terrain_corrected = true;
   }
   if (FLAGS_stars) {
     LIMBNAV_REQUIRE(FLAGS_star_gate_px > 0.0 &&

@@ -94,6 +94,13 @@ struct BatchOptions {
   // (radius_bias = kPrior) holds the first segment.
   double radius_bias_segment_s = 0.0;
   double radius_bias_drift_px = 0.0;  // [px per sqrt(day)]
+  // What the caller did to the limb points before the solve, recorded in
+  // batch.json only (the batch itself does not apply them; apps/batch.cc,
+  // --sun_offset and --terrain_points): the Sun offset moved against the
+  // Sun's image direction [px, 0 = none], and whether each point was moved
+  // onto the sphere's limb by the chain's topography correction.
+  double points_sun_offset_px = 0.0;
+  bool points_terrain_corrected = false;
   // The trajectory through the dynamics; without them every frame's
   // position is free (velocity and a_r held) and frames without points are
   // dropped.

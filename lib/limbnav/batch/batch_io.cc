@@ -183,6 +183,10 @@ std::string BatchJson(const BatchResult& r,
     << Num(options.radius_bias_segment_s / 3600.0) << ",\n";
   o << "  \"radius_bias_drift_px\": " << Num(options.radius_bias_drift_px)
     << ",\n";
+  o << "  \"points_sun_offset_px\": " << Num(options.points_sun_offset_px)
+    << ",\n";
+  o << "  \"points_terrain_corrected\": "
+    << (options.points_terrain_corrected ? "true" : "false") << ",\n";
   o << "  \"covariance_ok\": " << (r.covariance_ok ? "true" : "false") << ",\n";
   o << "  \"covariance_message\": " << Quote(r.covariance_message) << ",\n";
   o << "  \"calibration\": {\n";

@@ -129,6 +129,20 @@ TEST(BatchIo, JsonCountsTheStars) {
   EXPECT_NE(json.find("\"star_frames_used\": 3"), std::string::npos);
 }
 
+TEST(BatchIo, JsonRecordsThePointCorrections) {
+  BatchOptions options;
+  EXPECT_NE(BatchJson(BatchResult{}, options, BatchTruthReport{})
+                .find("\"points_terrain_corrected\": false"),
+            std::string::npos);
+  options.points_sun_offset_px = 0.1849;
+  options.points_terrain_corrected = true;
+  const std::string json = BatchJson(BatchResult{}, options, BatchTruthReport{});
+  EXPECT_NE(json.find("\"points_sun_offset_px\": 0.1849"), std::string::npos)
+      << json;
+  EXPECT_NE(json.find("\"points_terrain_corrected\": true"), std::string::npos)
+      << json;
+}
+
 // A star frame whose segments hold one synthetic star where the catalogue
 // puts an isolated star: it is found and identified, with that star's
 // direction; a star frame without its segments file is refused by name.
