@@ -13,6 +13,9 @@
 # copy it to tests/fuzz_regressions/TARGET/ with the fix. The final stats
 # (executions, exec/s, corpus size, coverage) are printed at the end.
 # LIMBNAV_BUILD_DIR (default build-fuzz), LIMBNAV_FUZZ_OUT (default out/fuzz).
+# On both cores: TARGET SECONDS -runs=N -jobs=2 -workers=2 runs two jobs of
+# N executions each; libFuzzer then writes each job's log to fuzz-J.log in
+# the repository directory (ignored by git), not to last.log.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 TARGETS=(scenario calibration frames_csv measurements_csv segments windows
