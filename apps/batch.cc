@@ -9,7 +9,6 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <map>
 #include <memory>
 #include <sstream>
 
@@ -21,10 +20,7 @@
 #include "limbnav/batch/batch_io.h"
 #include "limbnav/eval/batch_evaluation.h"
 #include "limbnav/io/calibration.h"
-#include "limbnav/io/csv.h"
-#include "limbnav/io/frames_csv.h"
 #include "limbnav/io/star_frames_csv.h"
-#include "limbnav/moon/moon_orientation.h"
 #include "limbnav/pipeline/limb_chain.h"
 #include "limbnav/pipeline/process.h"
 #include "limbnav/pipeline/terrain_points.h"
@@ -188,13 +184,9 @@ void ApplyLimbSunOffset(BatchSetup* setup) {
                                    << " has limb.sun_offset_px 0: nothing to "
                                       "apply (a limb calibration measures it, "
                                       "docs/results.md)");
-  std::map<int, Eigen::Vector3d> sun_in_cam;
-  for (const FrameKnowledge& k : ReadFrameKnowledge(setup->frames_csv)) {
-    sun_in_cam[k.frame] = k.sun_in_cam;
-  }
   for (BatchFrame& f : setup->frames) {
     if (f.points_uv_px.empty()) continue;
-    const Eigen::Vector2d sun_dir = sun_in_cam.at(f.frame).head<2>();
+    const Eigen::Vector2d sun_dir = f.sun_in_cam.head<2>();
     LIMBNAV_REQUIRE(sun_dir.allFinite(),
                     setup->frames_csv.string()
                         << ": frame " << f.frame
@@ -207,8 +199,9 @@ void ApplyLimbSunOffset(BatchSetup* setup) {
 }
 
 // --terrain_points: each frame's points moved onto the sphere's limb
-// (pipeline/terrain_points.h) at the chain's estimate of that frame, with
-// the calibration file's camera, mounting and shape model and the frame's
+// (pipeline/terrain_points.h) at the chain's estimate of that frame
+// (measurements.csv, BatchFrame::chain_moon_in_cam_km), with the
+// calibration file's camera, mounting and shape model and the frame's
 // attitude knowledge. Frames the chain did not estimate keep their points.
 void MoveBatchPointsOntoSphereLimb(const std::filesystem::path& measurements,
                                    BatchSetup* setup) {
@@ -224,40 +217,26 @@ void MoveBatchPointsOntoSphereLimb(const std::filesystem::path& measurements,
                   "--terrain_points: the calibration file's Moon shape is '"
                       << calibration.moon.shape
                       << "'; the terrain needs a shape model (lola_dem)");
+  LIMBNAV_REQUIRE(setup->input.has_chain_estimates,
+                  measurements.string()
+                      << ": no moon_in_cam_{x,y,z}_km columns for "
+                         "--terrain_points");
   const std::shared_ptr<const LunarDem> dem =
       NavigationShapeModel(calibration.ShapeDir());
-  const CsvTable table = CsvTable::Load(measurements);
-  for (const char* column :
-       {"frame", "moon_in_cam_x_km", "moon_in_cam_y_km", "moon_in_cam_z_km"}) {
-    LIMBNAV_REQUIRE(table.HasColumn(column),
-                    measurements.string()
-                        << ": no " << column << " column for --terrain_points");
-  }
-  std::map<int, Eigen::Vector3d> estimate;
-  for (int row = 0; row < table.num_rows(); ++row) {
-    const Eigen::Vector3d m(table.GetDoubleOrNan(row, "moon_in_cam_x_km"),
-                            table.GetDoubleOrNan(row, "moon_in_cam_y_km"),
-                            table.GetDoubleOrNan(row, "moon_in_cam_z_km"));
-    if (m.allFinite())
-      estimate[static_cast<int>(table.GetInt(row, "frame"))] = m;
-  }
-  const Eigen::Matrix3d cam_from_body =
-      calibration.cam_from_body.toRotationMatrix();
   double sum = 0.0;
   int points = 0;
   for (BatchFrame& f : setup->frames) {
-    if (f.points_uv_px.empty()) continue;
-    const auto it = estimate.find(f.frame);
-    if (it == estimate.end()) continue;
+    if (f.points_uv_px.empty() || !f.chain_moon_in_cam_km.allFinite()) {
+      continue;
+    }
     LimbTerrainFrame terrain;
     terrain.dem = dem.get();
     terrain.moon_fixed_from_cam =
-        MoonBodyFromJ2000(f.tdb_s) *
-        (cam_from_body * f.body_from_j2000.toRotationMatrix()).transpose();
+        MoonFixedFromCam(f.tdb_s, calibration.cam_from_body, f.body_from_j2000);
     const TerrainPointsResult moved =
         MovePointsOntoSphereLimb(calibration.camera,
                                  f.points_uv_px,
-                                 it->second,
+                                 f.chain_moon_in_cam_km,
                                  calibration.moon.radius_km,
                                  terrain);
     if (!moved.applied) continue;
@@ -325,7 +304,8 @@ BatchSetup BatchSetupFromFlags(const char* command) {
   setup.frames =
       LoadBatchFrames(setup.frames_csv,
                       points_dir,
-                      (FLAGS_inflate_correlated || FLAGS_terrain_offsets) &&
+                      (FLAGS_inflate_correlated || FLAGS_terrain_offsets ||
+                       FLAGS_terrain_points) &&
                               fs::exists(measurements)
                           ? measurements
                           : fs::path(),

@@ -67,9 +67,8 @@ const std::vector<Command>& Commands() {
        "dataset,images,config,calibration,limb_points,measurements,pipeline,"
        "out,acc_sigma_kms2,acc_tau_h,dynamics,multiple_shooting,"
        "attitude_nuisance,huber_sigma,max_iterations,acc_segment_h,"
-       "inflate_correlated,terrain_offsets,terrain_points,sun_offset,radius_"
-       "bias_segment_"
-       "h,"
+       "inflate_correlated,terrain_offsets,terrain_points,sun_offset,"
+       "radius_bias_segment_h,"
        "radius_bias_drift_px"},
       {"locate",
        "Moon position and covariance from limb points in pixels (JSON)",

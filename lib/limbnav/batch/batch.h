@@ -22,6 +22,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,14 @@ struct BatchFrame {
   // chain's mean terrain silhouette excess, measurements.csv
   // topography_excess_px); 0 = none.
   double limb_offset_px = 0.0;
+  // Knowledge for corrections of the points before the solve (apps/
+  // batch.cc, --sun_offset and --terrain_points); the solver reads neither.
+  // The Sun's direction in camera axes (frames.csv sun_in_cam) and the
+  // chain's estimate of the Moon's position (measurements.csv
+  // moon_in_cam_*_km; NaN without one).
+  Eigen::Vector3d sun_in_cam = Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d chain_moon_in_cam_km =
+      Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
 };
 
 // What the batch knows of one star frame (batch/star_measurement.h makes

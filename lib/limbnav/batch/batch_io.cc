@@ -87,6 +87,8 @@ std::vector<BatchFrame> LoadBatchFrames(const fs::path& frames_csv,
   }
   std::map<int, double> inflation;
   std::map<int, double> offsets;
+  std::map<int, Eigen::Vector3d> chain_estimates;
+  bool has_chain_estimates = false;
   LIMBNAV_REQUIRE(!terrain_offsets || !measurements_csv.empty(),
                   "batch: terrain offsets need a measurements.csv");
   if (!measurements_csv.empty()) {
@@ -103,6 +105,17 @@ std::vector<BatchFrame> LoadBatchFrames(const fs::path& frames_csv,
         }
       }
     }
+    if (table.HasColumn("moon_in_cam_x_km") &&
+        table.HasColumn("moon_in_cam_y_km") &&
+        table.HasColumn("moon_in_cam_z_km")) {
+      has_chain_estimates = true;
+      for (int row = 0; row < table.num_rows(); ++row) {
+        chain_estimates[static_cast<int>(table.GetInt(row, "frame"))] =
+            Eigen::Vector3d(table.GetDoubleOrNan(row, "moon_in_cam_x_km"),
+                            table.GetDoubleOrNan(row, "moon_in_cam_y_km"),
+                            table.GetDoubleOrNan(row, "moon_in_cam_z_km"));
+      }
+    }
     if (table.HasColumn("n_points") && table.HasColumn("n_independent")) {
       for (int row = 0; row < table.num_rows(); ++row) {
         const long n_points = table.GetInt(row, "n_points");
@@ -117,6 +130,7 @@ std::vector<BatchFrame> LoadBatchFrames(const fs::path& frames_csv,
   const double tdb0 = UtcIsoToTdbSeconds(knowledge.front().epoch_utc);
   std::vector<BatchFrame> frames;
   BatchInputSummary s;
+  s.has_chain_estimates = has_chain_estimates;
   for (const FrameKnowledge& k : knowledge) {
     BatchFrame f;
     f.frame = k.frame;
@@ -127,6 +141,11 @@ std::vector<BatchFrame> LoadBatchFrames(const fs::path& frames_csv,
                                         << ": epoch_utc and t_s disagree by "
                                         << (from_utc - f.tdb_s) << " s");
     f.body_from_j2000 = k.body_from_j2000;
+    f.sun_in_cam = k.sun_in_cam;
+    const auto estimate = chain_estimates.find(k.frame);
+    if (estimate != chain_estimates.end()) {
+      f.chain_moon_in_cam_km = estimate->second;
+    }
     const fs::path points_file = limb_points_dir / FrameFileName(k.frame);
     if (fs::exists(points_file)) {
       const LimbPointsFile points = ReadLimbPointsCsv(points_file);

@@ -13,6 +13,10 @@
 //   frame's sigmas are inflated by sqrt(n_points / n_independent) (the
 //   chain's count of independent clusters of correlated window points,
 //   pipeline/limb_chain.h error_correlation_px);
+// - with a measurements.csv that has moon_in_cam_{x,y,z}_km, each frame
+//   carries the chain's estimate (BatchFrame::chain_moon_in_cam_km), and
+//   every frame frames.csv's sun_in_cam, for corrections of the points
+//   before the solve;
 // - with terrain_offsets and a topography_excess_px column, each frame's
 //   points get that known outward offset (the chain's mean terrain
 //   silhouette excess along them; the limb_points files are written before
@@ -37,6 +41,8 @@ struct BatchInputSummary {
   int points = 0;
   int frames_inflated = 0;  // frames with sigma_inflation > 1
   int frames_offset = 0;    // frames with a terrain offset
+  // measurements.csv had the chain's estimates (moon_in_cam_{x,y,z}_km).
+  bool has_chain_estimates = false;
 };
 
 // measurements_csv may be empty (no inflation).

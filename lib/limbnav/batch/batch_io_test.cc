@@ -79,6 +79,31 @@ TEST(BatchIo, FramesWithoutPointsAndCorrelationInflation) {
   EXPECT_DOUBLE_EQ(plain[0].sigma_inflation, 1.0);
 }
 
+// The knowledge that corrections of the points need before the solve:
+// frames.csv's Sun direction on every frame, measurements.csv's estimate
+// where it has one (NaN elsewhere, and none without the columns).
+TEST(BatchIo, ChainEstimatesAndSunDirectionsAreCarried) {
+  const Dataset d = MakeDataset("estimates");
+  std::vector<FrameKnowledge> frames = ReadFrameKnowledge(d.frames_csv);
+  frames[2].sun_in_cam = Eigen::Vector3d(0.6, -0.8, 0.0);
+  WriteFramesCsv(d.frames_csv, frames);
+  WriteFileAtomic(d.measurements,
+                  "frame,moon_in_cam_x_km,moon_in_cam_y_km,moon_in_cam_z_km\n"
+                  "0,100,-200,50000\n2,nan,nan,nan\n");
+  BatchInputSummary summary;
+  const std::vector<BatchFrame> loaded =
+      LoadBatchFrames(d.frames_csv, d.points, d.measurements, &summary);
+  EXPECT_TRUE(summary.has_chain_estimates);
+  EXPECT_EQ(loaded[0].chain_moon_in_cam_km, Eigen::Vector3d(100, -200, 50000));
+  EXPECT_FALSE(loaded[1].chain_moon_in_cam_km.allFinite());
+  EXPECT_FALSE(loaded[2].chain_moon_in_cam_km.allFinite());
+  EXPECT_EQ(loaded[2].sun_in_cam, Eigen::Vector3d(0.6, -0.8, 0.0));
+  const auto plain =
+      LoadBatchFrames(d.frames_csv, d.points, fs::path(), &summary);
+  EXPECT_FALSE(summary.has_chain_estimates);
+  EXPECT_FALSE(plain[0].chain_moon_in_cam_km.allFinite());
+}
+
 TEST(BatchIo, PointsOfAnUnknownFrameAreRefused) {
   const Dataset d = MakeDataset("unknown");
   WriteFileAtomic(d.points / "0007.csv", "u_px,v_px,sigma_px\n1,2,0.1\n");
@@ -136,7 +161,8 @@ TEST(BatchIo, JsonRecordsThePointCorrections) {
             std::string::npos);
   options.points_sun_offset_px = 0.1849;
   options.points_terrain_corrected = true;
-  const std::string json = BatchJson(BatchResult{}, options, BatchTruthReport{});
+  const std::string json =
+      BatchJson(BatchResult{}, options, BatchTruthReport{});
   EXPECT_NE(json.find("\"points_sun_offset_px\": 0.1849"), std::string::npos)
       << json;
   EXPECT_NE(json.find("\"points_terrain_corrected\": true"), std::string::npos)

@@ -286,9 +286,16 @@ LimbFrameGeometry LimbFrameGeometryOf(const FrameKnowledge& frame) {
 }
 
 Eigen::Matrix3d MoonFixedFromCam(const FrameKnowledge& frame) {
-  const double tdb_s = UtcIsoToTdbSeconds(frame.epoch_utc);
+  return MoonFixedFromCam(UtcIsoToTdbSeconds(frame.epoch_utc),
+                          frame.cam_from_body,
+                          frame.body_from_j2000);
+}
+
+Eigen::Matrix3d MoonFixedFromCam(double tdb_s,
+                                 const Eigen::Quaterniond& cam_from_body,
+                                 const Eigen::Quaterniond& body_from_j2000) {
   const Eigen::Matrix3d cam_from_j2000 =
-      (frame.cam_from_body * frame.body_from_j2000).toRotationMatrix();
+      (cam_from_body * body_from_j2000).toRotationMatrix();
   return MoonBodyFromJ2000(tdb_s) * cam_from_j2000.transpose();
 }
 

@@ -31,6 +31,7 @@
 #define LIMBNAV_PIPELINE_LIMB_CHAIN_H_
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <filesystem>
 #include <memory>
@@ -188,6 +189,11 @@ LimbChainOptions LimbChainOptionsFromCalibration(
 // moon/moon_orientation.h) at the frame's epoch_utc, times the transpose
 // of cam_from_body * body_from_j2000 (the frame's attitude knowledge).
 Eigen::Matrix3d MoonFixedFromCam(const FrameKnowledge& frame);
+// The same at a TDB epoch [s past J2000] with a given mounting (the batch's
+// calibration file's) and attitude knowledge.
+Eigen::Matrix3d MoonFixedFromCam(double tdb_s,
+                                 const Eigen::Quaterniond& cam_from_body,
+                                 const Eigen::Quaterniond& body_from_j2000);
 
 // What the topography correction needs of a frame.
 struct LimbFrameGeometry {
